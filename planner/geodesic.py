@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from planner.ambient import Sphere
 from planner.curve_length import segment_lengths
@@ -57,8 +57,11 @@ class GeodesicPlanner:
         self.vae, self.graph, self.samples = vae, graph, int(samples)
         self.off_manifold_m, self.off_manifold_deg = off_manifold_m, off_manifold_deg
 
-    def set_obstacles(self, spheres: Sequence[Sphere], hard: bool = False) -> int:
-        return self.graph.set_obstacles(spheres, hard)
+    def set_obstacles(
+        self, spheres: Sequence[Sphere], hard: bool = False, clearance: float = 0.0
+    ) -> int:
+        """The obstacles of the following queries (planner.latent_graph.LatentGraph)."""
+        return self.graph.set_obstacles(spheres, hard, clearance)
 
     # ---- queries ------------------------------------------------------------------------------
 
@@ -106,14 +109,13 @@ class GeodesicPlanner:
             points = np.repeat(points, 2, axis=0)
         seg = segment_lengths(self.vae.decode(points), spheres)
         t = np.r_[0.0, np.cumsum(np.maximum(seg, 1e-12))]
-        spline = CubicSpline(t, points, bc_type="natural") if len(points) > 2 else None
         u = np.linspace(0.0, t[-1], self.samples)
-        latent = (
-            spline(u)
-            if spline is not None
-            else points[0] + np.outer(u / t[-1], points[1] - points[0])
-        )
-        d = self.vae.decode(latent)
+        for latent in _interpolations(t, points, u):
+            d = self.vae.decode(latent)
+            if not self.graph.violates_keep_out(d.mu):
+                break
+        else:
+            notes = (*notes, "the smoothed path enters an obstacle's keep-out distance")
         q = d.m.copy()
         flips = np.cumprod(np.r_[1.0, np.sign(np.sum(q[1:] * q[:-1], axis=1) + 1e-300)])
         q *= flips[:, None]  # a continuous sign along the path (q and -q are one orientation)
@@ -155,3 +157,14 @@ class GeodesicPlanner:
                 f"{err_deg:.1f} deg); the geodesic starts from its nearest learned pose"
             ]
         return []
+
+
+def _interpolations(t: np.ndarray, points: np.ndarray, u: np.ndarray):
+    """Latent curves through `points` at parameters t, sampled at u, smoothest first: a natural
+    cubic spline (C2, may overshoot between the points), a monotone cubic (PCHIP: C1, stays
+    within each pair of neighbours' box), the polyline. Hard obstacles take the first that keeps
+    out of them."""
+    if len(points) > 2:
+        yield CubicSpline(t, points, bc_type="natural")(u)
+        yield PchipInterpolator(t, points)(u)
+    yield np.stack([np.interp(u, t, points[:, k]) for k in range(points.shape[1])], axis=1)

@@ -27,6 +27,9 @@ from planner.numpy_vae import Decoded, NumpyVAE
 from planner.reweight import reweight_edges
 
 OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))  # each undirected 8-neighbour edge once
+# hard mode cuts at radius + CUT_FACTOR x clearance: the decoded curve between two kept nodes
+# comes up to ~5 mm closer than they do (measured on the grasp graph, 1-2 cm node spacing)
+CUT_FACTOR = 2.0
 
 
 class LatentGraph:
@@ -56,6 +59,7 @@ class LatentGraph:
         self._changed = np.zeros(len(self.edges), dtype=bool)  # weight differs from the base one
         self._cut: np.ndarray | None = None  # edges cut by the hard mode (weight inf)
         self.spheres: tuple[Sphere, ...] = ()
+        self.keep_out: float | None = None  # hard mode: the clearance kept beyond each radius
         latent_len = np.linalg.norm(self.nodes[b] - self.nodes[a], axis=1)
         self.rho = float((self.base_weights / latent_len).min())  # admissible A* factor
         self.set_obstacles(())  # loads (or compiles) the re-weighting kernel now
@@ -76,10 +80,16 @@ class LatentGraph:
 
     # ---- obstacles ----------------------------------------------------------------------------
 
-    def set_obstacles(self, spheres: Sequence[Sphere], hard: bool = False) -> int:
+    def set_obstacles(
+        self, spheres: Sequence[Sphere], hard: bool = False, clearance: float = 0.0
+    ) -> int:
         """Make `spheres` the obstacles (replacing the previous ones); returns the number of
-        edges written. hard: also cut every edge at a node whose decoded position is inside a
-        sphere (radius r)."""
+        edges written. hard: paths must keep `clearance` (metres) beyond each radius; the graph
+        is cut at every edge whose end nodes or midpoint decode to within the radius plus
+        CUT_FACTOR x clearance of a centre, so that the smooth curve between them keeps it too
+        (GeodesicPlanner checks)."""
+        if not (clearance >= 0 and np.isfinite(clearance)):
+            raise ValueError(f"clearance must be non-negative (got {clearance})")
         for sp in spheres:
             if len(sp.centre) != self.vae.position_dim:
                 raise ValueError(
@@ -100,16 +110,30 @@ class LatentGraph:
             self.weights, centres, radii, eta, reach2, self._changed,
         )  # fmt: skip
         if hard and spheres:
-            inside = np.unique(np.concatenate([
-                np.asarray(self._node_tree.query_ball_point(sp.centre, sp.radius), dtype=np.int64)
-                for sp in spheres
-            ]))  # fmt: skip
-            cut = np.flatnonzero(np.isin(self.edges, inside).any(axis=1))
+            inside = np.zeros(len(self.nodes), dtype=bool)
+            mid_inside = np.zeros(len(self.edges), dtype=bool)
+            for sp in spheres:
+                reach = sp.radius + CUT_FACTOR * clearance
+                inside[self._node_tree.query_ball_point(sp.centre, reach)] = True
+                mid_inside |= ((self.midpoints - np.asarray(sp.centre)) ** 2).sum(1) <= reach**2
+            cut = np.flatnonzero(inside[self.edges].any(axis=1) | mid_inside)
             self.weights[self.slots[cut]] = np.inf
             self._cut = cut
             written += len(cut)
         self.spheres = tuple(spheres)
+        self.keep_out = float(clearance) if hard else None
         return int(written)
+
+    def violates_keep_out(self, positions: np.ndarray) -> bool:
+        """Whether any of `positions` (B, P) lies within a hard obstacle's radius plus the
+        clearance (always False outside the hard mode)."""
+        if self.keep_out is None:
+            return False
+        for sp in self.spheres:
+            reach = sp.radius + self.keep_out
+            if np.any(((positions - np.asarray(sp.centre)) ** 2).sum(1) < reach**2):
+                return True
+        return False
 
     # ---- lookup -------------------------------------------------------------------------------
 

@@ -1,8 +1,8 @@
 """`geoskill geodesic`: plan one geodesic on a trained skill; write it and, optionally, its figure.
 
     geoskill geodesic --model MODEL.pt --start "v1,v2,..." --goal "v1,v2,..."
-        [--obstacle "x,y,z,r,eta"]... [--via "v1,..."]... [--hard] [--grid 100] [--samples 200]
-        --out PATH.npz [--plot FIG.png]
+        [--obstacle "x,y,z,r,eta"]... [--via "v1,..."]... [--hard [--clearance 0.01]]
+        [--grid 100] [--samples 200] --out PATH.npz [--plot FIG.png]
 
 A pose is P + Q numbers: position (m), then the unit quaternion, w first (3 + 4 for the robot,
 2 + 3 for the toy). PATH.npz holds position (N,P), orientation (N,Q), latent (N,2), length (the
@@ -12,6 +12,7 @@ and the reason, exit code 2, and no output file.
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -45,7 +46,17 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     p.add_argument("--via", action="append", default=[], help="a via pose (repeatable, in order)")
     p.add_argument("--obstacle", action="append", default=[],
                    help="sphere 'x,y,z,r,eta' (P centre values; repeatable)")  # fmt: skip
-    p.add_argument("--hard", action="store_true", help="also cut the graph inside obstacles")
+    p.add_argument(
+        "--hard",
+        action="store_true",
+        help="also cut the graph within each obstacle's radius plus --clearance",
+    )
+    p.add_argument(
+        "--clearance",
+        type=float,
+        default=0.01,
+        help="metres kept beyond each radius in --hard mode (default 0.01)",
+    )
     p.add_argument("--grid", type=int, default=100, help="graph size G (G x G nodes)")
     p.add_argument("--samples", type=int, default=200, help="poses along the geodesic")
     p.add_argument("--out", type=Path, required=True, help="path file to write (.npz)")
@@ -61,6 +72,8 @@ def geodesic_main(argv: list[str] | None = None) -> int:
             raise ArgumentError(f"--plot: {args.plot}: must end in .png")
         if not 10 <= args.grid <= 1000:
             raise ArgumentError(f"--grid: must be between 10 and 1000 (got {args.grid})")
+        if not (args.clearance >= 0 and math.isfinite(args.clearance)):
+            raise ArgumentError(f"--clearance: must be non-negative (got {args.clearance})")
         if args.samples < 2:
             raise ArgumentError(f"--samples: must be at least 2 (got {args.samples})")
         model, skill, _ = load_checkpoint(args.model)
@@ -78,7 +91,7 @@ def geodesic_main(argv: list[str] | None = None) -> int:
 
     vae = NumpyVAE(model)
     planner = GeodesicPlanner(vae, LatentGraph(vae, size=args.grid), samples=args.samples)
-    planner.set_obstacles(spheres, hard=args.hard)
+    planner.set_obstacles(spheres, hard=args.hard, clearance=args.clearance)
     try:
         geo = planner.plan(start, goal, via)
     except PlanningError as exc:

@@ -23,3 +23,14 @@ def pour_model():
 def pour_graph(pour_model) -> LatentGraph:
     warm_up()
     return LatentGraph(NumpyVAE(pour_model), size=100)
+
+
+@pytest.fixture(scope="session")
+def grasp_model():
+    return load_checkpoint(PRETRAINED / "grasp.pt")[0]
+
+
+@pytest.fixture(scope="session")
+def grasp_graph(grasp_model) -> LatentGraph:
+    warm_up()
+    return LatentGraph(NumpyVAE(grasp_model), size=100)

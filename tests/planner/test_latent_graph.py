@@ -6,6 +6,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 import scipy.sparse as sp
 import torch
 from scipy.sparse.csgraph import dijkstra
@@ -13,7 +14,7 @@ from scipy.sparse.csgraph import dijkstra
 from model.metric import Obstacles, induced_metric
 from planner.ambient import Sphere, ambient_factor
 from planner.graph_search import astar
-from planner.latent_graph import LatentGraph
+from planner.latent_graph import CUT_FACTOR, LatentGraph
 
 
 def _csr(g: LatentGraph) -> sp.csr_matrix:
@@ -115,13 +116,17 @@ def test_obstacles_reweight_only_nearby_edges_and_removal_restores(pour_graph):
     assert np.array_equal(g.weights, before)  # bit for bit
 
 
-def test_hard_mode_cuts_the_nodes_inside(pour_graph):
+@pytest.mark.parametrize("clearance", [0.0, 0.01])
+def test_hard_mode_cuts_the_nodes_inside(pour_graph, clearance):
     g = pour_graph
     k = g.nearest_node(g.vae.centres[0])
     sphere = Sphere(tuple(g.decoded.mu[k]), 0.03, 10.0)
-    g.set_obstacles([sphere], hard=True)
-    inside = np.linalg.norm(g.decoded.mu - np.asarray(sphere.centre), axis=1) <= sphere.radius
-    touching = np.isin(g.edges, np.flatnonzero(inside)).any(axis=1)
+    g.set_obstacles([sphere], hard=True, clearance=clearance)
+    reach = sphere.radius + CUT_FACTOR * clearance
+    inside = np.linalg.norm(g.decoded.mu - np.asarray(sphere.centre), axis=1) <= reach
+    mid_inside = np.linalg.norm(g.midpoints - np.asarray(sphere.centre), axis=1) <= reach
+    touching = np.isin(g.edges, np.flatnonzero(inside)).any(axis=1) | mid_inside
+    assert g.violates_keep_out(g.decoded.mu[k][None])  # the centre is kept out of
     assert inside[k] and np.all(np.isinf(g.weights[g.slots[touching]]))
     assert np.all(np.isfinite(g.weights[g.slots[~touching]]))
     other = int(np.flatnonzero(~inside)[0])

@@ -47,6 +47,7 @@ def test_writes_the_path_and_the_figure(poses, tmp_path, capsys):
         ({"--obstacle": "0.4,0.1,0.3"}, "--obstacle: needs 5 values"),
         ({"--out": "path.txt"}, "--out"),
         ({"--grid": "3"}, "--grid"),
+        ({"--clearance": "-0.01"}, "--clearance"),
         ({"--model": "missing.pt"}, "missing.pt"),
     ],
 )

@@ -1,0 +1,101 @@
+"""Obstacles on the grasp demonstrations' paths (issue 4): spheres of radius 5 cm that the
+obstacle-free geodesic passes through; with them the planner's path keeps at least r + 1 cm from
+every centre (soft metric plus the hard mode with a 1 cm clearance); removing them restores the
+obstacle-free weights bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from model.dataset import load_dataset
+from planner.ambient import Sphere
+from planner.curve_length import segment_lengths
+from planner.geodesic import GeodesicPlanner, PlanningError
+from tests.planner.conftest import PRETRAINED
+
+RADIUS, ETA, CLEARANCE = 0.05, 20.0, 0.01
+REQUIRED = RADIUS + 0.01  # the acceptance bound: r + 1 cm from each centre
+
+
+def polyline_distance(path: np.ndarray, centre: np.ndarray) -> float:
+    """Smallest distance from `centre` to the polyline through `path` (N, 3)."""
+    a, ab = path[:-1], np.diff(path, axis=0)
+    t = np.clip(((centre - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-18), 0.0, 1.0)
+    return float(np.linalg.norm(a + t[:, None] * ab - centre, axis=1).min())
+
+
+@pytest.fixture(scope="module")
+def setup(grasp_graph):
+    ds = load_dataset(PRETRAINED / "grasp.npz")
+    planner = GeodesicPlanner(grasp_graph.vae, grasp_graph, samples=200)
+    cases = []
+    for rows in ds.demo_slices():
+        x, q = ds.position[rows], ds.orientation[rows]
+        start, goal = np.r_[x[0], q[0]], np.r_[x[-1], q[-1]]
+        planner.set_obstacles([])
+        free = planner.plan(start, goal)
+        cases.append((x, start, goal, free))
+    return planner, cases
+
+
+def spheres_on_demo(x: np.ndarray, free, n: int) -> list[Sphere]:
+    """n spheres on the demo's path: the demo points nearest to the obstacle-free geodesic at
+    evenly spaced fractions of its arc length."""
+    arc = free.arc_length / free.arc_length[-1]
+    fractions = [0.5] if n == 1 else np.linspace(0, 1, n + 2)[1:-1]
+    centres = [x[np.argmin(np.linalg.norm(x - free.position[np.searchsorted(arc, f)], axis=1))]
+               for f in fractions]  # fmt: skip
+    return [Sphere(tuple(c), RADIUS, ETA) for c in centres]
+
+
+@pytest.mark.parametrize("n", [1, 2, 4])
+def test_spheres_on_the_path_are_kept_clear(setup, n):
+    planner, cases = setup
+    graph = planner.graph
+    base = graph.weights.copy()
+    clear, unreachable = [], 0
+    for x, start, goal, free in cases:
+        spheres = spheres_on_demo(x, free, n)
+        through = min(polyline_distance(free.position, np.array(s.centre)) for s in spheres)
+        assert through < RADIUS  # the obstacle-free geodesic passes through an obstacle
+        planner.set_obstacles(spheres, hard=True, clearance=CLEARANCE)
+        try:
+            geo = planner.plan(start, goal)
+        except PlanningError as exc:  # the spheres wall off the learned manifold: no path
+            assert "not reachable" in str(exc)
+            unreachable += 1
+            continue
+        assert not geo.warnings
+        clear.append(min(polyline_distance(geo.position, np.array(s.centre)) for s in spheres))
+        assert geo.length > free.length
+    planner.set_obstacles([])
+    assert np.array_equal(graph.weights, base)  # removal restores the weights bit for bit
+    print(f"\n{n} sphere(s) r {RADIUS} m on each of {len(cases)} grasp demos: "
+          f"{len(clear)} planned, {unreachable} unreachable; clearance from the centres "
+          f"min {1e3 * min(clear):.1f} mm (need {1e3 * REQUIRED:.0f})")  # fmt: skip
+    assert min(clear) >= REQUIRED
+    if n < 4:
+        assert unreachable == 0
+    else:  # four spheres 10 cm apart along a 0.5 m path can wall it off; most are still planned
+        assert len(clear) >= len(cases) // 2
+
+
+def test_soft_metric_alone_makes_the_obstacle_expensive(setup):
+    """Without the hard cut the metric only makes the obstacle expensive (a soft constraint): the
+    planned path is shorter than the obstacle-free one under the obstacle's metric, but need not
+    clear it by r + 1 cm (the figures are printed)."""
+    planner, cases = setup
+    clear = []
+    for x, start, goal, free in cases:
+        (sphere,) = spheres_on_demo(x, free, 1)
+        planner.set_obstacles([sphere])
+        geo = planner.plan(start, goal)
+        free_cost = segment_lengths(planner.vae.decode(free.latent), [sphere]).sum()
+        assert geo.length < free_cost
+        clear.append(polyline_distance(geo.position, np.array(sphere.centre)))
+    planner.set_obstacles([])
+    print(
+        f"\nsoft metric only (eta {ETA}): clearance {np.round(1e3 * np.array(clear), 1)} mm, "
+        f"{sum(d >= REQUIRED for d in clear)} of {len(clear)} >= {1e3 * REQUIRED:.0f} mm"
+    )
