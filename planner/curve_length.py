@@ -19,7 +19,12 @@ from planner.numpy_vae import Decoded
 
 def segment_lengths(d: Decoded, spheres: Sequence[Sphere] = ()) -> np.ndarray:
     """(B-1,) embedding lengths of the segments between B consecutive decoded samples."""
-    pos = (np.diff(d.mu, axis=0) ** 2).sum(1) + (np.diff(d.sigma, axis=0) ** 2).sum(1)
-    ori = (np.diff(d.m, axis=0) ** 2).sum(1) + np.diff(d.s) ** 2
-    a = ambient_factor(0.5 * (d.mu[1:] + d.mu[:-1]), spheres) if spheres else 1.0
-    return np.sqrt(a * pos + ori)
+    return pair_lengths(d.take(slice(0, -1)), d.take(slice(1, None)), spheres)
+
+
+def pair_lengths(a: Decoded, b: Decoded, spheres: Sequence[Sphere] = ()) -> np.ndarray:
+    """(B,) embedding lengths of the segments from each decoded sample of a to the same row of b."""
+    pos = ((b.mu - a.mu) ** 2).sum(1) + ((b.sigma - a.sigma) ** 2).sum(1)
+    ori = ((b.m - a.m) ** 2).sum(1) + (b.s - a.s) ** 2
+    f = ambient_factor(0.5 * (a.mu + b.mu), spheres) if spheres else 1.0
+    return np.sqrt(f * pos + ori)

@@ -1,10 +1,12 @@
 """Geodesic queries on the cached latent graph (paper Sec. IV-C, DESIGN.md section 4).
 
-Start and goal poses are encoded (encoder mean; both signs of the goal quaternion are tried in one
-search that stops at the nearer of the two codes, so the shorter geodesic is kept), the graph is
-searched between their nearest nodes, and the node path is smoothed by a cubic spline through the
-latent points, parametrised by cumulative Riemannian length, sampled and decoded into positions and
-unit quaternions (w first). Run time uses numpy, scipy and the compiled search only.
+Start and goal poses are encoded (encoder mean). The search enters the graph from the start's
+code along straight segments to the 3 x 3 nodes around it and leaves it the same way to either
+of the goal's two codes (one per sign of its quaternion), so one search keeps the shorter
+geodesic. The node path is then shortcut (runs of nodes replaced by a straight latent segment
+where that is no longer, which removes the grid's zig-zag) and smoothed by a monotone cubic
+through the remaining points, parametrised by cumulative Riemannian length, sampled and decoded
+into positions and unit quaternions (w first). Run time uses numpy, scipy and compiled code only.
 """
 
 from __future__ import annotations
@@ -14,13 +16,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicSpline, PchipInterpolator
+from scipy.interpolate import PchipInterpolator
 
 from planner.ambient import Sphere
-from planner.curve_length import segment_lengths
+from planner.curve_length import pair_lengths, segment_lengths
 from planner.graph_search import astar
 from planner.latent_graph import LatentGraph
-from planner.numpy_vae import NumpyVAE
+from planner.numpy_vae import Decoded, NumpyVAE
+
+# the shortcut's candidate runs, in nodes (planner.geodesic.GeodesicPlanner._shortcut)
+RUNS = (2, 4, 8, 16)
 
 
 class PlanningError(ValueError):
@@ -74,41 +79,120 @@ class GeodesicPlanner:
         notes = [w for p, name in poses for w in self._off_manifold(p, name)]
         P = self.vae.position_dim
         z = self.vae.encode(poses[0][0][:P], poses[0][0][P:])[0]
-        points, graph_length, sign = [z], 0.0, 1
+        legs, graph_length, sign = [(z[None], np.zeros(0))], 0.0, 1
         for k, (pose, _) in enumerate(poses[1:], start=1):
             x, q = pose[:P], pose[P:]
-            codes = np.concatenate([self.vae.encode(x, q), self.vae.encode(x, -q)])
-            path, length, reached = self._search(points[-1], codes)
+            codes = self.vae.encode(np.stack([x, x]), np.stack([q, -q]))
+            z0 = legs[-1][0][-1]
+            path, length, reached = self._search(z0, codes)
             if not np.isfinite(length):
                 raise PlanningError(f"{poses[k][1]}: not reachable on the graph (obstacles?)")
             sign = 1 if reached == 0 else -1
-            points.extend(self.graph.nodes[path[1:-1]])
-            points.append(codes[reached])
+            points, seg = self._shortcut(z0, path, codes[reached])
+            legs.append((points[1:], seg))  # each via point stays
             graph_length += length
-        return self._smooth(np.array(points), graph_length, sign, tuple(notes))
+        points = np.concatenate([p for p, _ in legs])
+        seg = np.concatenate([s for _, s in legs])
+        return self._smooth(points, seg, graph_length, sign, tuple(notes))
 
     def _search(self, z0: np.ndarray, goals: np.ndarray) -> tuple[np.ndarray, float, int]:
-        """(node path, length, index of the goal reached) from the node nearest z0 to the nearer
-        of the nodes nearest `goals` (the goal's two codes, one per sign: one search finds the
+        """(node path, length, index of the goal reached): the shortest way from latent point z0
+        into the graph (by the straight segments to the nodes around it), through it, and out
+        to the nearer of `goals` (the goal's two codes, one per sign: one search finds the
         shorter)."""
         g = self.graph
-        s = g.nearest_node(z0)
-        targets = np.array([g.nearest_node(z) for z in goals], dtype=np.int64)
-        if s in targets:
-            return np.array([s, s]), 0.0, int(np.flatnonzero(targets == s)[0])
-        path, length = astar(g.indptr, g.indices, g.weights, g.nodes, g.rho, s, targets)
-        reached = int(np.flatnonzero(targets == path[-1])[0]) if len(path) else 0
+        links = self._links(np.vstack([z0, goals]))
+        sources, source_cost = links[0]
+        targets = np.concatenate([n for n, _ in links[1:]])
+        target_cost = np.concatenate([c for _, c in links[1:]])
+        path, length, exit_k = astar(g.indptr, g.indices, g.weights, g.nodes, g.rho,
+                                     sources, source_cost, targets, target_cost)  # fmt: skip
+        reached = 0 if exit_k < len(links[1][0]) else 1
         return path, length, reached
 
-    def _smooth(self, points: np.ndarray, graph_length: float, sign: int, notes) -> Geodesic:
-        """Cubic spline through the latent points on cumulative Riemannian length; decoded."""
-        keep = np.r_[True, np.linalg.norm(np.diff(points, axis=0), axis=1) > 1e-12]
-        points = points[keep]
-        spheres = self.graph.spheres
+    def _links(self, codes: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """For each latent point: the nodes of the 3 x 3 block around it and the lengths of the
+        straight segments to them (sampled at the point, the midpoint and the node; inf where a
+        segment enters a hard obstacle's keep-out). One decoder call for all."""
+        g = self.graph
+        blocks = [g.block_around(z) for z in codes]
+        mids = np.concatenate([0.5 * (z + g.nodes[b]) for z, b in zip(codes, blocks, strict=True)])
+        d = self.vae.decode(np.vstack([codes, mids]))
+        out, row = [], len(codes)
+        for c, b in enumerate(blocks):
+            mid = d.take(slice(row, row + len(b)))
+            row += len(b)
+            node = g.decoded.take(b)
+            here = d.take(np.full(len(b), c))
+            cost = pair_lengths(here, mid, g.spheres) + pair_lengths(mid, node, g.spheres)
+            if g.keep_out is not None:
+                cost[g.inside_keep_out(mid.mu) | g.inside_keep_out(here.mu)] = np.inf
+            out.append((b, cost))
+        return out
+
+    def _shortcut(
+        self, z0: np.ndarray, path: np.ndarray, z1: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(latent points, lengths of the segments between them): z0, the node path and z1 with
+        runs of points dropped where the straight latent segment past them is no longer than the
+        path through them, so that the grid's zig-zag goes and the curve through what is left
+        stays in the valleys. Greedy: from each kept point the candidates RUNS points on (or the
+        end, if nearer) are tried in one decoder call and the farthest good one is taken."""
+        g = self.graph
+        points = np.vstack([z0, g.nodes[path], z1])
+        ends = self.vae.decode(np.stack([z0, z1]))
+        dec = Decoded.stack([ends.take([0]), g.decoded.take(path), ends.take([1])])
+        step = segment_lengths(dec, g.spheres)
+        cum = np.r_[0.0, np.cumsum(step)]
+        n = len(points)
+        kept, lengths, i = [0], [], 0
+        while i < n - 1:
+            cands = [j for j in sorted({min(i + r, n - 1) for r in RUNS}) if j > i + 1]
+            best, best_len = i + 1, float(step[i])
+            if cands:
+                straight = self._straight_lengths(points[i], points[cands])
+                for j, length in zip(cands, straight, strict=True):
+                    if length <= cum[j] - cum[i]:
+                        best, best_len = j, float(length)
+            kept.append(best)
+            lengths.append(best_len)
+            i = best
+        return points[kept], np.array(lengths)
+
+    def _straight_lengths(self, a: np.ndarray, bs: np.ndarray) -> np.ndarray:
+        """Riemannian lengths of the straight latent segments from a to each of bs, sampled at
+        about the grid's spacing, in one decoder call (inf where one enters a hard obstacle's
+        keep-out)."""
+        g = self.graph
+        counts = np.maximum(2, np.ceil(np.linalg.norm(bs - a, axis=1) / g.spacing).astype(int) + 1)
+        z = np.concatenate([a + np.outer(np.linspace(0.0, 1.0, c), b - a)
+                            for c, b in zip(counts, bs, strict=True)])  # fmt: skip
+        d = self.vae.decode(z)
+        seg = segment_lengths(d, g.spheres)
+        starts = np.r_[0, np.cumsum(counts)[:-1]]
+        out = np.add.reduceat(seg, starts)  # each run's sum; the joints between runs excluded:
+        joints = np.cumsum(counts)[:-1] - 1
+        out[:-1] -= seg[joints]
+        if g.keep_out is not None:
+            bad = g.inside_keep_out(d.mu)
+            out[np.add.reduceat(bad.astype(int), starts) > 0] = np.inf
+        return out
+
+    def _smooth(
+        self, points: np.ndarray, seg: np.ndarray, graph_length: float, sign: int, notes
+    ) -> Geodesic:
+        """A monotone cubic (PCHIP) through the latent points and their segments' midpoints, on
+        cumulative Riemannian length, decoded; the polyline instead if the curve enters a hard
+        obstacle's keep-out. (Measured on 10 random grasp pairs: a natural cubic spline through
+        the node path was within 5% of the spline-energy length on 5, this on 9.)"""
         if len(points) == 1:
-            points = np.repeat(points, 2, axis=0)
-        seg = segment_lengths(self.vae.decode(points), spheres)
+            points, seg = np.repeat(points, 2, axis=0), np.zeros(1)
         t = np.r_[0.0, np.cumsum(np.maximum(seg, 1e-12))]
+        if len(points) > 2:  # the midpoints too, so that the curve hugs the straight segments
+            mids = 0.5 * (points[:-1] + points[1:])
+            points = np.vstack([np.stack([points[:-1], mids], 1).reshape(-1, points.shape[1]),
+                                points[-1:]])  # fmt: skip
+            t = np.r_[np.stack([t[:-1], 0.5 * (t[:-1] + t[1:])], 1).ravel(), t[-1]]
         u = np.linspace(0.0, t[-1], self.samples)
         for latent in _interpolations(t, points, u):
             d = self.vae.decode(latent)
@@ -122,8 +206,8 @@ class GeodesicPlanner:
         arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(d.mu, axis=0), axis=1))]
         return Geodesic(
             position=d.mu, orientation=q, latent=latent, arc_length=arc,
-            length=float(segment_lengths(d, spheres).sum()), graph_length=float(graph_length),
-            goal_sign=sign, warnings=notes,
+            length=float(segment_lengths(d, self.graph.spheres).sum()),
+            graph_length=float(graph_length), goal_sign=sign, warnings=notes,
         )  # fmt: skip
 
     # ---- input --------------------------------------------------------------------------------
@@ -160,11 +244,9 @@ class GeodesicPlanner:
 
 
 def _interpolations(t: np.ndarray, points: np.ndarray, u: np.ndarray):
-    """Latent curves through `points` at parameters t, sampled at u, smoothest first: a natural
-    cubic spline (C2, may overshoot between the points), a monotone cubic (PCHIP: C1, stays
-    within each pair of neighbours' box), the polyline. Hard obstacles take the first that keeps
-    out of them."""
+    """Latent curves through `points` at parameters t, sampled at u: a monotone cubic (PCHIP:
+    C1, and between two points it stays in their box, so it does not overshoot out of a valley
+    as a natural cubic spline through a zig-zag does), then the polyline."""
     if len(points) > 2:
-        yield CubicSpline(t, points, bc_type="natural")(u)
         yield PchipInterpolator(t, points)(u)
     yield np.stack([np.interp(u, t, points[:, k]) for k in range(points.shape[1])], axis=1)

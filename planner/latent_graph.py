@@ -46,6 +46,7 @@ class LatentGraph:
         axes = [np.linspace(self.lo[k], self.hi[k], self.size) for k in range(2)]
         g0, g1 = np.meshgrid(*axes, indexing="ij")  # node (i, j) -> index i * size + j
         self.nodes = np.stack([g0.ravel(), g1.ravel()], axis=1)
+        self.spacing = float(np.min((self.hi - self.lo) / (self.size - 1)))  # grid step
         self.decoded: Decoded = vae.decode(self.nodes)
         self.edges = _grid_edges(self.size)
         a, b = self.edges[:, 0], self.edges[:, 1]
@@ -124,18 +125,28 @@ class LatentGraph:
         self.keep_out = float(clearance) if hard else None
         return int(written)
 
+    def inside_keep_out(self, positions: np.ndarray) -> np.ndarray:
+        """(B,) whether each of `positions` (B, P) lies within a hard obstacle's radius plus the
+        clearance (all False outside the hard mode)."""
+        inside = np.zeros(len(positions), dtype=bool)
+        if self.keep_out is not None:
+            for sp in self.spheres:
+                reach = sp.radius + self.keep_out
+                inside |= ((positions - np.asarray(sp.centre)) ** 2).sum(1) < reach**2
+        return inside
+
     def violates_keep_out(self, positions: np.ndarray) -> bool:
-        """Whether any of `positions` (B, P) lies within a hard obstacle's radius plus the
-        clearance (always False outside the hard mode)."""
-        if self.keep_out is None:
-            return False
-        for sp in self.spheres:
-            reach = sp.radius + self.keep_out
-            if np.any(((positions - np.asarray(sp.centre)) ** 2).sum(1) < reach**2):
-                return True
-        return False
+        """Whether any of `positions` lies within a hard obstacle's keep-out."""
+        return bool(self.inside_keep_out(positions).any())
 
     # ---- lookup -------------------------------------------------------------------------------
+
+    def block_around(self, z: np.ndarray) -> np.ndarray:
+        """The nodes of the 3 x 3 block centred on the node nearest latent point z."""
+        i0, j0 = divmod(self.nearest_node(z), self.size)
+        i = np.arange(max(i0 - 1, 0), min(i0 + 2, self.size))
+        j = np.arange(max(j0 - 1, 0), min(j0 + 2, self.size))
+        return (i[:, None] * self.size + j[None]).ravel().astype(np.int64)
 
     def nearest_node(self, z: np.ndarray) -> int:
         """Index of the grid node nearest to latent point z (clipped into the box)."""

@@ -13,7 +13,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from model.metric import Obstacles, induced_metric
 from planner.ambient import Sphere, ambient_factor
-from planner.graph_search import astar
+from planner.graph_search import node_to_nodes
 from planner.latent_graph import CUT_FACTOR, LatentGraph
 
 
@@ -74,7 +74,7 @@ def test_search_finds_dijkstras_length(pour_graph):
     rng = np.random.default_rng(1)
     for _ in range(10):
         s, t = rng.choice(len(g.nodes), 2, replace=False)
-        path, length = astar(g.indptr, g.indices, g.weights, g.nodes, g.rho, s, np.array([t]))
+        path, length = node_to_nodes(g, s, [t])
         ref = dijkstra(A, indices=s)[t]
         assert np.isclose(length, ref, rtol=1e-12), (length, ref)
         assert path[0] == s and path[-1] == t
@@ -87,9 +87,9 @@ def test_two_goals_stop_at_the_nearer(pour_graph):
     rng = np.random.default_rng(4)
     for _ in range(5):
         s, t1, t2 = (int(v) for v in rng.choice(len(g.nodes), 3, replace=False))
-        one = [astar(g.indptr, g.indices, g.weights, g.nodes, g.rho, s, np.array([t]))
+        one = [node_to_nodes(g, s, [t])
                for t in (t1, t2)]  # fmt: skip
-        path, length = astar(g.indptr, g.indices, g.weights, g.nodes, g.rho, s, np.array([t1, t2]))
+        path, length = node_to_nodes(g, s, [t1, t2])
         best = min(one, key=lambda r: r[1])
         assert np.isclose(length, best[1], rtol=1e-12) and path[-1] == best[0][-1]
 
@@ -130,7 +130,7 @@ def test_hard_mode_cuts_the_nodes_inside(pour_graph, clearance):
     assert inside[k] and np.all(np.isinf(g.weights[g.slots[touching]]))
     assert np.all(np.isfinite(g.weights[g.slots[~touching]]))
     other = int(np.flatnonzero(~inside)[0])
-    path, _ = astar(g.indptr, g.indices, g.weights, g.nodes, g.rho, other, np.array([k]))
+    path, _ = node_to_nodes(g, other, [k])
     assert len(path) == 0  # the node inside cannot be reached
     g.set_obstacles([])
     assert np.all(np.isfinite(g.weights))

@@ -8,7 +8,7 @@ import numpy as np
 
 from bench.planner import networkx_graph, networkx_shortest
 from planner.ambient import Sphere
-from planner.graph_search import astar
+from planner.graph_search import node_to_nodes
 
 
 def test_same_lengths_as_networkx(pour_graph):
@@ -20,7 +20,7 @@ def test_same_lengths_as_networkx(pour_graph):
         g.set_obstacles(spheres)
         try:
             s, t = (int(v) for v in rng.choice(len(g.nodes), 2, replace=False))
-            path, length = astar(g.indptr, g.indices, g.weights, g.nodes, g.rho, s, np.array([t]))
+            path, length = node_to_nodes(g, s, [t])
             nx_path, nx_length = networkx_shortest(base, g, spheres, s, t)
         finally:
             g.set_obstacles([])
