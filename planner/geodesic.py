@@ -165,11 +165,12 @@ class GeodesicPlanner:
         keep-out)."""
         g = self.graph
         counts = np.maximum(2, np.ceil(np.linalg.norm(bs - a, axis=1) / g.spacing).astype(int) + 1)
-        z = np.concatenate([a + np.outer(np.linspace(0.0, 1.0, c), b - a)
-                            for c, b in zip(counts, bs, strict=True)])  # fmt: skip
+        starts = np.r_[0, np.cumsum(counts)[:-1]]
+        run = np.repeat(np.arange(len(bs)), counts)
+        frac = (np.arange(counts.sum()) - starts[run]) / (counts[run] - 1)
+        z = a + frac[:, None] * (bs[run] - a)
         d = self.vae.decode(z)
         seg = segment_lengths(d, g.spheres)
-        starts = np.r_[0, np.cumsum(counts)[:-1]]
         out = np.add.reduceat(seg, starts)  # each run's sum; the joints between runs excluded:
         joints = np.cumsum(counts)[:-1] - 1
         out[:-1] -= seg[joints]

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from numba import njit
 
 from model.vae import GeoVAE
 
@@ -32,46 +31,6 @@ def _mlp(layers: list[tuple[np.ndarray, np.ndarray]], h: np.ndarray) -> np.ndarr
         if i < len(layers) - 1:
             h = np.tanh(h)
     return h
-
-
-@njit(cache=True)
-def _rbf_outputs(
-    z, centres, h2, wide_h2, wide_weight, squarings, precision_w, kappa_w, eps_p, eps_k
-):
-    """(1/sqrt(W phi + eps) (B, P), W' phi + eps' (B,)) with the two-scale features phi of the
-    points z (B, d), never stored. The narrow kernel is skipped where it is below 1e-304 (its
-    exp would be subnormal, which is slow, and adds nothing next to the wide one); when
-    H^2 / h^2 = 2^squarings it is the wide one squared that many times (one exp, not two)."""
-    B, K = z.shape[0], centres.shape[0]
-    P = precision_w.shape[0]
-    sigma_n = np.empty((B, P))
-    kappa = np.empty(B)
-    acc = np.empty(P)
-    for b in range(B):
-        acc[:] = 0.0
-        acc_k = 0.0
-        for k in range(K):
-            d2 = 0.0
-            for i in range(z.shape[1]):
-                d = z[b, i] - centres[k, i]
-                d2 += d * d
-            wide = np.exp(-d2 / wide_h2)
-            phi = wide_weight * wide
-            a = d2 / h2
-            if a < 700.0:
-                if squarings >= 0:
-                    for _ in range(squarings):
-                        wide *= wide
-                    phi += wide
-                else:
-                    phi += np.exp(-a)
-            for p in range(P):
-                acc[p] += precision_w[p, k] * phi
-            acc_k += kappa_w[k] * phi
-        for p in range(P):
-            sigma_n[b, p] = 1.0 / np.sqrt(acc[p] + eps_p)
-        kappa[b] = acc_k + eps_k
-    return sigma_n, kappa
 
 
 @dataclass(frozen=True)
@@ -114,11 +73,13 @@ class NumpyVAE:
         self.wide_bandwidth = float(model.rbf_wide_bandwidth)
         self.wide_weight = float(model.rbf_wide_weight)
         W, W_k = model.rbf_weights()
-        self.precision_w, self.kappa_w = np.ascontiguousarray(as_np(W)), as_np(W_k)
+        self.precision_w, self.kappa_w = as_np(W), as_np(W_k)
         self.eps_precision, self.eps_kappa = model.eps_precision, model.eps_kappa
         ratio = (self.wide_bandwidth / self.bandwidth) ** 2  # 16 for the shipped skills
         k = round(float(np.log2(ratio))) if ratio >= 1 else -1
         self._squarings = k if k >= 0 and abs(ratio - 2.0**k) < 1e-9 * ratio else -1
+        self._centres_sq = (self.centres**2).sum(1)
+        self._rbf_w = np.vstack([self.precision_w, self.kappa_w[None]]).T.copy()  # (K, P + 1)
 
     def encode(self, x: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Encoder mean mu_z (B, d) of positions x (B, P) in metres and unit q (B, Q)."""
@@ -128,6 +89,26 @@ class NumpyVAE:
         f = h[:, : self.latent_dim]
         first = self.cluster_offset + np.logaddexp(0.0, f[:, :1])  # softplus
         return s * np.concatenate([first, f[:, 1:]], axis=1)
+
+    def _uncertainty(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(1/sqrt(W phi + eps) (B, P) normalised, W' phi + eps' (B,)) at latent points z (B, d).
+        Only the wide kernel's exp is taken when H^2 / h^2 = 2^k (the narrow one is the wide one
+        squared k times), and the narrow one is clamped at 1e-304 first: subnormal numbers make
+        the arithmetic several times slower and add nothing next to the wide term."""
+        d2 = (z**2).sum(1)[:, None] + self._centres_sq[None] - 2.0 * (z @ self.centres.T)
+        np.maximum(d2, 0.0, out=d2)
+        if self._squarings >= 0:
+            wide = np.exp(d2 * (-1.0 / self.wide_bandwidth**2))
+            phi = np.maximum(wide, 1e-304 ** (0.5**self._squarings))
+            for _ in range(self._squarings):
+                phi *= phi
+        else:
+            wide = np.exp(-d2 / self.wide_bandwidth**2)
+            phi = np.exp(np.maximum(-d2 / self.bandwidth**2, -700.0))
+        phi += self.wide_weight * wide
+        out = phi @ self._rbf_w
+        P = self.position_dim
+        return 1.0 / np.sqrt(out[:, :P] + self.eps_precision), out[:, P] + self.eps_kappa
 
     def decode_position(self, z: np.ndarray) -> np.ndarray:
         """Position mean mu (B, P) in metres only (no uncertainty): the cheap part."""
@@ -140,10 +121,7 @@ class NumpyVAE:
         out = _mlp(self.decoder, z)
         P = self.position_dim
         u = out[:, P:]
-        sigma_n, kappa = _rbf_outputs(
-            z, self.centres, self.bandwidth**2, self.wide_bandwidth**2, self.wide_weight,
-            self._squarings, self.precision_w, self.kappa_w, self.eps_precision, self.eps_kappa,
-        )  # fmt: skip
+        sigma_n, kappa = self._uncertainty(z)
         return Decoded(
             mu=out[:, :P] * self.pos_scale + self.pos_mean,
             sigma=sigma_n * self.pos_scale,
