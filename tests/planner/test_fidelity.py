@@ -34,7 +34,8 @@ def grasp_results(grasp_graph):
     res = np.array(rows)
     print("\ngrasp: demo  geodesic mm deg | straight latent line mm deg | rotation geo / demo")
     for k, (gp, gq, lp, lq, rg, rd) in enumerate(res):
-        print(f"  {k}  {1e3 * gp:6.1f} {gq:5.1f} | {1e3 * lp:6.1f} {lq:5.1f} | {rg:5.1f} / {rd:5.1f}")
+        print(f"  {k}  {1e3 * gp:6.1f} {gq:5.1f} | {1e3 * lp:6.1f} {lq:5.1f} | {rg:5.1f} / "
+              f"{rd:5.1f}")  # fmt: skip
     return res
 
 
