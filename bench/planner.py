@@ -111,7 +111,7 @@ def main() -> None:
     for i in range(args.baseline_replans):
         spheres, start, goal = case(i)
         t0 = time.perf_counter()
-        zs, zg = vae.encode(start[:3], start[3:])[0], vae.encode(goal[:3], goal[3:])[0]
+        zs, zg = planner.code(start[:3], start[3:]), planner.code(goal[:3], goal[3:])
         networkx_shortest(base, graph, spheres, graph.nearest_node(zs), graph.nearest_node(zg))
         base_times[i] = time.perf_counter() - t0
 

@@ -18,13 +18,17 @@ has to shape them.
 
 Off the data sigma grows until W phi(z) falls to eps_precision, then saturates and its Jacobian
 (hence the metric) vanishes. Two kernels on the same centres handle the two scales (vae.py): a
-narrow one (h = rbf_bandwidth_scale 0.25 of the centres' spread / 4) makes valleys as narrow as
-the data, and a wide one (H = the spread / 4, weight 1e-5) keeps sigma growing, and the metric
+narrow one (h = rbf_bandwidth_scale of the centres' spread / 4) makes valleys as narrow as the
+data, and a wide one (H = rbf_wide_scale of it, weight 1e-5) keeps sigma growing, and the metric
 large, out to ~6 H; eps_precision 1e-12 sets where it finally saturates. Measured: with the wide
 kernel alone (h = H) geodesics on toy_jc kept no closer to the data than the straight latent
 line (mean distance ratio 0.93) and grasp's differed from the demos by 42 mm (DTW mean); with
-the narrow kernel alone most of the latent box saturated; with both, 0.09 and 14 mm, and sigma
->= 40x its data median everywhere 3 h from the data.
+the narrow kernel alone most of the latent box saturated; with both (scales 0.25 and 1.0),
+0.09 and 14 mm. grasp uses 0.1 and 0.6 (configs/skills/grasp.yaml): with 0.25 and 1.0 the walls
+between neighbouring demonstrations were too low and its geodesics differed from 3 of the 8
+demos by more than 15 mm (DTW), with 0.1 and 0.6 from none (largest 11.3 mm). pour keeps 0.25
+and 1.0: at 0.1 its geodesics between cans and cups stay within 2 cm of the data (0 of 9 pairs
+within 3 cm before), but sigma 3 h off the data falls below its median on the data in places.
 """
 
 from __future__ import annotations

@@ -21,7 +21,7 @@ from scipy.interpolate import PchipInterpolator
 from planner.ambient import Sphere
 from planner.curve_length import pair_lengths, segment_lengths
 from planner.graph_search import astar
-from planner.latent_graph import LatentGraph
+from planner.latent_graph import CUT_FACTOR, LatentGraph
 from planner.numpy_vae import Decoded, NumpyVAE
 
 # the shortcut's candidate runs, in nodes (planner.geodesic.GeodesicPlanner._shortcut)
@@ -78,7 +78,7 @@ class GeodesicPlanner:
                   (goal, "goal")]]  # fmt: skip
         notes = [w for p, name in poses for w in self._off_manifold(p, name)]
         P = self.vae.position_dim
-        z = self.vae.encode(poses[0][0][:P], poses[0][0][P:])[0]
+        z = self.code(poses[0][0][:P], poses[0][0][P:])
         legs, graph_length, sign = [(z[None], np.zeros(0))], 0.0, 1
         for k, (pose, _) in enumerate(poses[1:], start=1):
             x, q = pose[:P], pose[P:]
@@ -94,6 +94,12 @@ class GeodesicPlanner:
         points = np.concatenate([p for p, _ in legs])
         seg = np.concatenate([s for _, s in legs])
         return self._smooth(points, seg, graph_length, sign, tuple(notes))
+
+    def code(self, x: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """The latent code of a pose in the half-plane the graph covers: the encoder mean of
+        (x, q) or, if that lies in the other half-plane, of (x, -q), the same pose."""
+        z = self.vae.encode(x, q)[0]
+        return z if z[0] >= 0 else self.vae.encode(x, -np.asarray(q))[0]
 
     def _search(self, z0: np.ndarray, goals: np.ndarray) -> tuple[np.ndarray, float, int]:
         """(node path, length, index of the goal reached): the shortest way from latent point z0
@@ -126,7 +132,9 @@ class GeodesicPlanner:
             here = d.take(np.full(len(b), c))
             cost = pair_lengths(here, mid, g.spheres) + pair_lengths(mid, node, g.spheres)
             if g.keep_out is not None:
-                cost[g.inside_keep_out(mid.mu) | g.inside_keep_out(here.mu)] = np.inf
+                cost[
+                    g.inside_keep_out(mid.mu, CUT_FACTOR) | g.inside_keep_out(here.mu, CUT_FACTOR)
+                ] = np.inf
             out.append((b, cost))
         return out
 
@@ -175,7 +183,7 @@ class GeodesicPlanner:
         joints = np.cumsum(counts)[:-1] - 1
         out[:-1] -= seg[joints]
         if g.keep_out is not None:
-            bad = g.inside_keep_out(d.mu)
+            bad = g.inside_keep_out(d.mu, CUT_FACTOR)  # the margin the graph's cut keeps
             out[np.add.reduceat(bad.astype(int), starts) > 0] = np.inf
         return out
 

@@ -1,9 +1,12 @@
 """The cached latent graph of paper Sec. IV-C (DESIGN.md section 4).
 
 A G x G grid over the latent box of the model's RBF centres (the k-means centres of the encoded
-training data) plus a margin, 8-connected. Every node and every edge midpoint is decoded once, at
-build time. An edge's weight is its length in the embedding, split in a position part and an
-orientation part so that obstacles rescale only the first:
+training data) in the half-plane z1 > 0 plus a margin, 8-connected. The encoder puts q and -q of
+every pose in the two half-planes (model.vae), and either code is the same pose, so the planner
+works in one: the other would only double the box and halve the grid's resolution. Every node
+and every edge midpoint is decoded once, at build time. An edge's weight is its length in the
+embedding, split in a position part and an orientation part so that obstacles rescale only the
+first:
 
     pos = |d mu|^2 + |d sigma|^2,   ori = |d m|^2 + |d s|^2,   w = sqrt(a(mu_mid) pos + ori),
 
@@ -40,7 +43,9 @@ class LatentGraph:
             raise ValueError(f"grid size must be at least 2 (got {size})")
         t0 = time.perf_counter()
         self.vae, self.size = vae, int(size)
-        lo, hi = vae.centres.min(0), vae.centres.max(0)
+        half = vae.centres[vae.centres[:, 0] > 0]  # the cluster of q . q_ref > 0
+        half = half if len(half) else vae.centres
+        lo, hi = half.min(0), half.max(0)
         pad = margin * (hi - lo)
         self.lo, self.hi = lo - pad, hi + pad
         axes = [np.linspace(self.lo[k], self.hi[k], self.size) for k in range(2)]
@@ -125,13 +130,13 @@ class LatentGraph:
         self.keep_out = float(clearance) if hard else None
         return int(written)
 
-    def inside_keep_out(self, positions: np.ndarray) -> np.ndarray:
-        """(B,) whether each of `positions` (B, P) lies within a hard obstacle's radius plus the
-        clearance (all False outside the hard mode)."""
+    def inside_keep_out(self, positions: np.ndarray, factor: float = 1.0) -> np.ndarray:
+        """(B,) whether each of `positions` (B, P) lies within a hard obstacle's radius plus
+        `factor` x the clearance (all False outside the hard mode)."""
         inside = np.zeros(len(positions), dtype=bool)
         if self.keep_out is not None:
             for sp in self.spheres:
-                reach = sp.radius + self.keep_out
+                reach = sp.radius + factor * self.keep_out
                 inside |= ((positions - np.asarray(sp.centre)) ** 2).sum(1) < reach**2
         return inside
 

@@ -72,8 +72,11 @@ class NumpyVAE:
         self.bandwidth = float(model.rbf_bandwidth)
         self.wide_bandwidth = float(model.rbf_wide_bandwidth)
         self.wide_weight = float(model.rbf_wide_weight)
-        W, W_k = model.rbf_weights()
-        self.precision_w, self.kappa_w = as_np(W), as_np(W_k)
+        # W = scale softplus(raw) (model.vae.GeoVAE.rbf_weights), in float64 from the parameters
+        self.precision_w = float(model.precision_scale) * np.logaddexp(
+            0.0, as_np(model.precision_raw)
+        )
+        self.kappa_w = float(model.kappa_scale) * np.logaddexp(0.0, as_np(model.kappa_raw))
         self.eps_precision, self.eps_kappa = model.eps_precision, model.eps_kappa
         ratio = (self.wide_bandwidth / self.bandwidth) ** 2  # 16 for the shipped skills
         k = round(float(np.log2(ratio))) if ratio >= 1 else -1

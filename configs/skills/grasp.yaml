@@ -63,8 +63,8 @@ model:                        # the VAE (model.skill_config.ModelConfig, model/v
   latent_dim: 2
   hidden: [200, 100]          # encoder widths; the decoder mirrors them
   rbf_centres: 500            # k-means centres of the uncertainty RBF networks
-  rbf_bandwidth_scale: 0.25   # narrow bandwidth h = scale * spread of the centres / 4
-  rbf_wide_scale: 1.0         # wide bandwidth H, the same way: sigma keeps growing far out
+  rbf_bandwidth_scale: 0.1    # narrow bandwidth h = scale * spread of the centres / 4
+  rbf_wide_scale: 0.6         # wide bandwidth H, the same way: sigma keeps growing far out
   rbf_wide_weight: 1.0e-5     # the wide kernel's weight f (small: valleys stay narrow)
   eps_precision: 1.0e-12      # floor of the position precision (normalised units)
   eps_kappa: 1.0e-2           # floor of the vMF concentration

@@ -48,7 +48,8 @@ def trained(ds: DemoDataset, skill: SkillConfig, model: GeoVAE, report: dict) ->
 
 def check_uncertainty_off_the_data(t: Trained, label: str) -> None:
     """On every grid point >= 3 RBF bandwidths from every code: sigma and 1/kappa >= 10x their
-    median on the data, and the magnification factor higher than on the data.
+    median on the data, and the magnification factor higher than on the data where sigma has not
+    saturated.
 
     Far enough out (about 6 bandwidths with eps_precision 1e-12) the precision W phi(z) falls to
     its floor: sigma stops at eps_precision^-1/2, its Jacobian vanishes and so does the metric.
@@ -79,14 +80,17 @@ def check_uncertainty_off_the_data(t: Trained, label: str) -> None:
         f"sigma min {sig_f.min():.3g} vs median {np.median(sig_d):.3g} on data "
         f"({sig_f.min() / np.median(sig_d):.0f}x); 1/kappa min {disp_f.min():.3g} vs "
         f"{np.median(disp_d):.3g} ({disp_f.min() / np.median(disp_d):.0f}x); magnification "
-        f"median {np.median(mf_f):.2f} vs data median {np.median(mf_d):.2f} p95 "
+        f"median {np.median(mf_f):.2f} (unsaturated {np.median(mf_f[~saturated]):.2f}) vs data "
+        f"median {np.median(mf_d):.2f} p95 "
         f"{np.percentile(mf_d, 95):.2f}; {np.mean(mf_f[~saturated] > np.median(mf_d)):.1%} of "
         f"the {np.sum(~saturated)} unsaturated far points above the data median; "
         f"{np.sum(saturated)} saturated far points, {walled:.1%} of them walled in"
     )
     assert sig_f.min() >= 10 * np.median(sig_d)
     assert disp_f.min() >= 10 * np.median(disp_d)
-    assert np.median(mf_f) > np.percentile(mf_d, 95)
+    # where sigma has not saturated the metric is higher than on the data; where it has (the
+    # metric vanishes there) the far field is walled in
+    assert np.median(mf_f[~saturated]) > np.percentile(mf_d, 95)
     assert np.mean(mf_f[~saturated] > np.median(mf_d)) > 0.99
     assert walled == 1.0
 

@@ -2,8 +2,8 @@
 last pose reproduces the demonstration (DTW distances), far better than the straight line in
 latent space (the Euclidean baseline), and carries the demonstrated 90 degree turn.
 
-Issue 4 asks for every demo within 1.5 cm and 5 degrees; the figures below are what the shipped
-model gives (printed), and the assertions hold the line there so that nothing gets worse."""
+Issue 4 asks for every demo within 1.5 cm and 5 degrees: the positions hold for all 8, the
+orientations for 7 (the figures are printed)."""
 
 from __future__ import annotations
 
@@ -49,6 +49,5 @@ def test_grasp_geodesics_follow_the_demos(grasp_results):
     geo_mm, geo_deg = 1e3 * grasp_results[:, 0], grasp_results[:, 1]
     line_mm = 1e3 * grasp_results[:, 2]
     assert np.all(geo_mm < line_mm) and geo_mm.mean() < 0.5 * line_mm.mean()  # the baseline
-    # measured: median 10.3 mm and 5.1 deg; 7 of 8 within 15 mm, 4 of 8 within 5 deg
-    assert np.median(geo_mm) <= 12.0 and np.median(geo_deg) <= 6.0
-    assert np.sum(geo_mm <= 15.0) >= 7 and np.sum(geo_deg <= 5.0) >= 4
+    assert np.all(geo_mm <= 15.0)
+    assert np.sum(geo_deg <= 5.0) >= 7  # measured: demo 6 turns 8.8 degrees (mean) out of phase

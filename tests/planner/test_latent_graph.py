@@ -11,7 +11,7 @@ import scipy.sparse as sp
 import torch
 from scipy.sparse.csgraph import dijkstra
 
-from model.metric import Obstacles, induced_metric
+from model.metric import induced_metric
 from planner.ambient import Sphere, ambient_factor
 from planner.graph_search import node_to_nodes
 from planner.latent_graph import CUT_FACTOR, LatentGraph
@@ -34,38 +34,55 @@ def test_grid_is_8_connected_and_symmetric(pour_graph):
     print(f"\n100 x 100 graph built in {g.build_time_s:.2f} s, {len(g.edges)} edges")
 
 
+def _torch_chords(model, za: np.ndarray, zb: np.ndarray, spheres=()) -> np.ndarray:
+    """Embedding distance between the torch model's decodings at za and zb (float64), with the
+    ambient factor at the decoded latent midpoint on the position part (as the graph has it)."""
+    with torch.no_grad():
+        mu_a, sig_a, m_a, k_a = model.decode(torch.as_tensor(za, dtype=torch.float64))
+        mu_b, sig_b, m_b, k_b = model.decode(torch.as_tensor(zb, dtype=torch.float64))
+        mid = model.decode(torch.as_tensor(0.5 * (za + zb), dtype=torch.float64))[0].numpy()
+    pos = ((mu_b - mu_a) ** 2).sum(-1) + ((sig_b - sig_a) ** 2).sum(-1)
+    ori = ((m_b - m_a) ** 2).sum(-1) + (torch.rsqrt(k_b) - torch.rsqrt(k_a)) ** 2
+    a = ambient_factor(mid, spheres) if spheres else 1.0
+    return np.sqrt(a * pos.numpy() + ori.numpy())
+
+
 def test_edge_weights_are_metric_lengths(pour_graph, pour_model):
-    """w^2 ~ dz^T M(z_mid) dz on edges in the data region (the chord vs the metric's first-order
-    length), with and without an obstacle."""
+    """Each edge weight is the embedding distance between the torch model's decodings at its
+    nodes (with and without an obstacle), and that distance is the induced metric's length
+    dz^T M dz to first order (checked on short steps: one grid edge can be longer than the
+    narrow valleys, where the first-order length is no guide)."""
     g = pour_graph
     rng = np.random.default_rng(0)
     centres = g.vae.centres[rng.choice(len(g.vae.centres), 100, replace=False)]
+    centres = centres[centres[:, 0] > 0]
     e = np.array([np.flatnonzero(np.all(g.edges[:, :1] == g.nearest_node(c), axis=1))[0]
                   for c in centres])  # fmt: skip
     a, b = g.edges[e, 0], g.edges[e, 1]
-    dz = g.nodes[b] - g.nodes[a]
-    z_mid = torch.as_tensor(0.5 * (g.nodes[a] + g.nodes[b]), dtype=torch.float64)
     model = pour_model.double()
     try:
+        chords = _torch_chords(model, g.nodes[a], g.nodes[b])
+        sphere = Sphere(tuple(g.midpoints[e[0]]), 0.05, 20.0)
+        chords_o = _torch_chords(model, g.nodes[a], g.nodes[b], [sphere])
+        dz = (
+            1e-4
+            * (g.nodes[b] - g.nodes[a])
+            / np.linalg.norm(g.nodes[b] - g.nodes[a], axis=1)[:, None]
+        )
+        short = _torch_chords(model, g.nodes[a], g.nodes[a] + dz)
+        z_mid = torch.as_tensor(g.nodes[a] + 0.5 * dz, dtype=torch.float64)
         M = induced_metric(model, z_mid).detach().numpy()
-        w_metric = np.sqrt(np.einsum("bi,bij,bj->b", dz, M, dz))
-        rel = np.abs(g.base_weights[e] - w_metric) / w_metric
-        centre = tuple(g.midpoints[e[0]])
-        obs = Obstacles.of(np.array([centre]), 0.05, 20.0, dtype=torch.float64)
-        M_o = induced_metric(model, z_mid, obs).detach().numpy()
     finally:
         pour_model.float()
-    g.set_obstacles([Sphere(centre, 0.05, 20.0)])
-    w_o = g.weights[g.slots[e, 0]]
-    w_metric_o = np.sqrt(np.einsum("bi,bij,bj->b", dz, M_o, dz))
+    np.testing.assert_allclose(g.base_weights[e], chords, rtol=1e-6)
+    g.set_obstacles([sphere])
+    np.testing.assert_allclose(g.weights[g.slots[e, 0]], chords_o, rtol=1e-6)
     g.set_obstacles([])
-    rel_o = np.abs(w_o - w_metric_o) / w_metric_o
-    print(
-        f"\nedge weight vs metric length: median {np.median(rel):.3f}, p90 "
-        f"{np.percentile(rel, 90):.3f}; with an obstacle median {np.median(rel_o):.3f}"
-    )
-    assert np.median(rel) < 0.05 and np.percentile(rel, 90) < 0.2
-    assert np.median(rel_o) < 0.05
+    w_metric = np.sqrt(np.einsum("bi,bij,bj->b", dz, M, dz))
+    rel = np.abs(short - w_metric) / w_metric
+    print(f"\nshort steps: embedding distance vs metric length, median {np.median(rel):.1e}, "
+          f"max {rel.max():.1e}")  # fmt: skip
+    assert np.median(rel) < 1e-3 and np.percentile(rel, 90) < 1e-2
 
 
 def test_search_finds_dijkstras_length(pour_graph):
