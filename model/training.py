@@ -27,8 +27,8 @@ the narrow kernel alone most of the latent box saturated; with both (scales 0.25
 0.09 and 14 mm. grasp uses 0.1 and 0.6 (configs/skills/grasp.yaml): with 0.25 and 1.0 the walls
 between neighbouring demonstrations were too low and its geodesics differed from 3 of the 8
 demos by more than 15 mm (DTW), with 0.1 and 0.6 from none (largest 12.1 mm). pour keeps 0.25
-and 1.0: at 0.1 its geodesics between cans and cups stay within 2 cm of the data (0 of 9 pairs
-within 3 cm before), but sigma 3 h off the data falls below its median on the data in places.
+and 1.0: at 0.1 sigma 3 h off the data falls below its median on the data in places (and its
+geodesics between cans and cups still leave the data by up to 50 mm).
 """
 
 from __future__ import annotations
