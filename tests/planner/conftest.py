@@ -1,4 +1,4 @@
-"""The shipped pour and toy models as numpy copies, and their latent graphs (built once)."""
+"""The shipped pour and grasp models and their latent graphs (built once per session)."""
 
 from __future__ import annotations
 
@@ -14,6 +14,11 @@ from planner.numpy_vae import NumpyVAE
 PRETRAINED = Path(__file__).resolve().parents[2] / "model" / "pretrained"
 
 
+def _graph(model) -> LatentGraph:
+    warm_up()
+    return LatentGraph(NumpyVAE(model), size=100)
+
+
 @pytest.fixture(scope="session")
 def pour_model():
     return load_checkpoint(PRETRAINED / "pour.pt")[0]
@@ -21,8 +26,7 @@ def pour_model():
 
 @pytest.fixture(scope="session")
 def pour_graph(pour_model) -> LatentGraph:
-    warm_up()
-    return LatentGraph(NumpyVAE(pour_model), size=100)
+    return _graph(pour_model)
 
 
 @pytest.fixture(scope="session")
@@ -32,5 +36,4 @@ def grasp_model():
 
 @pytest.fixture(scope="session")
 def grasp_graph(grasp_model) -> LatentGraph:
-    warm_up()
-    return LatentGraph(NumpyVAE(grasp_model), size=100)
+    return _graph(grasp_model)
