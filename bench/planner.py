@@ -3,9 +3,11 @@
     python bench/planner.py [--replans 1000] [--baseline-replans 20] [--json FILE]
 
 One replan = move 1 to 4 obstacles (spheres circling through the demonstrations), re-weight the
-cached graph, search, smooth and decode 200 poses. The baseline, measured in the same run, is the
-published reference code's approach: a networkx graph with the same weights, deep-copied per
-query, re-weighted edge by edge, and networkx Dijkstra; it shares our smoothing and decoding.
+cached graph, search, smooth and decode 200 poses; timed on one half-plane's graph and, as a
+second figure, with the mirror graph searched too (GeodesicPlanner's `mirror`). The baseline,
+measured in the same run, is the published reference code's approach: a networkx graph with the
+same weights, deep-copied per query, re-weighted edge by edge, and networkx Dijkstra; it shares
+our smoothing and decoding.
 Goal (issue 4): p99 <= 1 ms on one core, speed-up >= 100.
 """
 
@@ -85,6 +87,7 @@ def main() -> None:
     graph = LatentGraph(vae, size=100)
     build_s = time.perf_counter() - t0
     planner = GeodesicPlanner(vae, graph, samples=200)
+    both = GeodesicPlanner(vae, graph, samples=200, mirror=LatentGraph(vae, size=100, half=-1))
     warm_up()
     rows = ds.demo_slices()
     rng = np.random.default_rng(0)
@@ -97,14 +100,19 @@ def main() -> None:
         spheres = [Sphere(tuple(tr[i]), 0.05, 20.0) for tr in tracks[: 1 + i % 4]]
         return spheres, *queries[i % len(queries)]
 
-    times = np.empty(args.replans)
-    for i in range(args.replans):
-        spheres, start, goal = case(i)
-        t0 = time.perf_counter()
-        planner.set_obstacles(spheres)
-        planner.plan(start, goal)
-        times[i] = time.perf_counter() - t0
-    planner.set_obstacles([])
+    def replan_times(p: GeodesicPlanner) -> np.ndarray:
+        times = np.empty(args.replans)
+        for i in range(args.replans):
+            spheres, start, goal = case(i)
+            t0 = time.perf_counter()
+            p.set_obstacles(spheres)
+            p.plan(start, goal)
+            times[i] = time.perf_counter() - t0
+        p.set_obstacles([])
+        return times
+
+    times = replan_times(planner)
+    ms_both = 1e3 * replan_times(both)  # both half-planes searched (the CLI's default)
 
     base = networkx_graph(graph)
     base_times = np.empty(args.baseline_replans)
@@ -126,11 +134,17 @@ def main() -> None:
         "baseline_replans": args.baseline_replans,
         "baseline_ms_p50": b50,
         "speedup": b50 / float(np.percentile(ms, 50)),
+        "both_halves_replan_ms_p50": float(np.percentile(ms_both, 50)),
+        "both_halves_replan_ms_p99": float(np.percentile(ms_both, 99)),
     }
     print(f"planner, pour model, 100 x 100 graph built in {build_s:.2f} s; one core")
     print(f"  replan (1-4 obstacles, re-weight, search, smooth, decode 200): p50 "
           f"{out['replan_ms_p50']:.2f} ms  p99 {out['replan_ms_p99']:.2f} ms  max "
           f"{out['replan_ms_max']:.2f} ms   (goal p99 <= 1 ms)")  # fmt: skip
+    print(
+        f"  the same, searching both half-planes' graphs: p50 "
+        f"{out['both_halves_replan_ms_p50']:.2f} ms  p99 {out['both_halves_replan_ms_p99']:.2f} ms"
+    )
     print(f"  baseline (networkx, deep copy per query, {args.baseline_replans} replans): p50 "
           f"{b50:.1f} ms; speed-up {out['speedup']:.0f}x   (goal >= 100x)")  # fmt: skip
     if args.json:

@@ -56,17 +56,23 @@ class GeodesicPlanner:
         samples: int = 200,
         off_manifold_m: float = 0.02,
         off_manifold_deg: float = 10.0,
+        mirror: LatentGraph | None = None,
     ) -> None:
+        """mirror: a graph over the other half-plane (LatentGraph(..., half=-1)); then every
+        query is searched in both and the shorter is kept (the q and -q clusters are the same
+        poses, but their decodings differ)."""
         if samples < 2:
             raise ValueError(f"samples must be at least 2 (got {samples})")
         self.vae, self.graph, self.samples = vae, graph, int(samples)
+        self.graphs = (graph,) if mirror is None else (graph, mirror)
+        self._g = graph  # the graph the current query works on
         self.off_manifold_m, self.off_manifold_deg = off_manifold_m, off_manifold_deg
 
     def set_obstacles(
         self, spheres: Sequence[Sphere], hard: bool = False, clearance: float = 0.0
     ) -> int:
         """The obstacles of the following queries (planner.latent_graph.LatentGraph)."""
-        return self.graph.set_obstacles(spheres, hard, clearance)
+        return sum(g.set_obstacles(spheres, hard, clearance) for g in self.graphs)
 
     # ---- queries ------------------------------------------------------------------------------
 
@@ -77,36 +83,53 @@ class GeodesicPlanner:
                  [(start, "start"), *((v, f"via {i}") for i, v in enumerate(via)),
                   (goal, "goal")]]  # fmt: skip
         notes = [w for p, name in poses for w in self._off_manifold(p, name)]
+        best = None
+        for g in self.graphs:  # search in each half-plane's graph, keep the shorter
+            self._g = g
+            found = self._search_legs(poses)
+            if best is None or found[1] < best[1][1]:
+                best = (g, found)
+        self._g, (legs, graph_length, sign) = best
+        if not np.isfinite(graph_length):
+            raise PlanningError(f"{legs}: not reachable on the graph (obstacles?)")
+        smoothed = []
+        for k, (z0, path, z1) in enumerate(legs):
+            points, seg = self._shortcut(z0, path, z1)
+            smoothed.append((points if k == 0 else points[1:], seg))  # each via point stays
+        points = np.concatenate([p for p, _ in smoothed])
+        seg = np.concatenate([s for _, s in smoothed])
+        return self._smooth(points, seg, graph_length, sign, tuple(notes))
+
+    def _search_legs(self, poses) -> tuple:
+        """([(z0, node path, z1) per leg], total length, goal sign) on the active graph; the
+        name of the first unreachable pose instead of the legs, with length inf."""
         P = self.vae.position_dim
-        z = self.code(poses[0][0][:P], poses[0][0][P:])
-        legs, graph_length, sign = [(z[None], np.zeros(0))], 0.0, 1
-        for k, (pose, _) in enumerate(poses[1:], start=1):
+        z0 = self.code(poses[0][0][:P], poses[0][0][P:])
+        legs, total, sign = [], 0.0, 1
+        for pose, name in poses[1:]:
             x, q = pose[:P], pose[P:]
             codes = self.vae.encode(np.stack([x, x]), np.stack([q, -q]))
-            z0 = legs[-1][0][-1]
             path, length, reached = self._search(z0, codes)
             if not np.isfinite(length):
-                raise PlanningError(f"{poses[k][1]}: not reachable on the graph (obstacles?)")
+                return name, np.inf, sign
             sign = 1 if reached == 0 else -1
-            points, seg = self._shortcut(z0, path, codes[reached])
-            legs.append((points[1:], seg))  # each via point stays
-            graph_length += length
-        points = np.concatenate([p for p, _ in legs])
-        seg = np.concatenate([s for _, s in legs])
-        return self._smooth(points, seg, graph_length, sign, tuple(notes))
+            legs.append((z0, path, codes[reached]))
+            z0 = codes[reached]
+            total += length
+        return legs, total, sign
 
     def code(self, x: np.ndarray, q: np.ndarray) -> np.ndarray:
         """The latent code of a pose in the half-plane the graph covers: the encoder mean of
         (x, q) or, if that lies in the other half-plane, of (x, -q), the same pose."""
         z = self.vae.encode(x, q)[0]
-        return z if z[0] >= 0 else self.vae.encode(x, -np.asarray(q))[0]
+        return z if self._g.half * z[0] >= 0 else self.vae.encode(x, -np.asarray(q))[0]
 
     def _search(self, z0: np.ndarray, goals: np.ndarray) -> tuple[np.ndarray, float, int]:
         """(node path, length, index of the goal reached): the shortest way from latent point z0
         into the graph (by the straight segments to the nodes around it), through it, and out
         to the nearer of `goals` (the goal's two codes, one per sign: one search finds the
         shorter)."""
-        g = self.graph
+        g = self._g
         links = self._links(np.vstack([z0, goals]))
         sources, source_cost = links[0]
         targets = np.concatenate([n for n, _ in links[1:]])
@@ -120,7 +143,7 @@ class GeodesicPlanner:
         """For each latent point: the nodes of the 3 x 3 block around it and the lengths of the
         straight segments to them (sampled at the point, the midpoint and the node; inf where a
         segment enters a hard obstacle's keep-out). One decoder call for all."""
-        g = self.graph
+        g = self._g
         blocks = [g.block_around(z) for z in codes]
         mids = np.concatenate([0.5 * (z + g.nodes[b]) for z, b in zip(codes, blocks, strict=True)])
         d = self.vae.decode(np.vstack([codes, mids]))
@@ -146,7 +169,7 @@ class GeodesicPlanner:
         path through them, so that the grid's zig-zag goes and the curve through what is left
         stays in the valleys. Greedy: from each kept point the candidates RUNS points on (or the
         end, if nearer) are tried in one decoder call and the farthest good one is taken."""
-        g = self.graph
+        g = self._g
         points = np.vstack([z0, g.nodes[path], z1])
         ends = self.vae.decode(np.stack([z0, z1]))
         dec = Decoded.stack([ends.take([0]), g.decoded.take(path), ends.take([1])])
@@ -171,7 +194,7 @@ class GeodesicPlanner:
         """Riemannian lengths of the straight latent segments from a to each of bs, sampled at
         about the grid's spacing, in one decoder call (inf where one enters a hard obstacle's
         keep-out)."""
-        g = self.graph
+        g = self._g
         counts = np.maximum(2, np.ceil(np.linalg.norm(bs - a, axis=1) / g.spacing).astype(int) + 1)
         starts = np.r_[0, np.cumsum(counts)[:-1]]
         run = np.repeat(np.arange(len(bs)), counts)
@@ -205,7 +228,7 @@ class GeodesicPlanner:
         u = np.linspace(0.0, t[-1], self.samples)
         for latent in _interpolations(t, points, u):
             d = self.vae.decode(latent)
-            if not self.graph.violates_keep_out(d.mu):
+            if not self._g.violates_keep_out(d.mu):
                 break
         else:
             notes = (*notes, "the smoothed path enters an obstacle's keep-out distance")
@@ -215,7 +238,7 @@ class GeodesicPlanner:
         arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(d.mu, axis=0), axis=1))]
         return Geodesic(
             position=d.mu, orientation=q, latent=latent, arc_length=arc,
-            length=float(segment_lengths(d, self.graph.spheres).sum()),
+            length=float(segment_lengths(d, self._g.spheres).sum()),
             graph_length=float(graph_length), goal_sign=sign, warnings=notes,
         )  # fmt: skip
 

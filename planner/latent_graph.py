@@ -1,9 +1,10 @@
 """The cached latent graph of paper Sec. IV-C (DESIGN.md section 4).
 
 A G x G grid over the latent box of the model's RBF centres (the k-means centres of the encoded
-training data) in the half-plane z1 > 0 plus a margin, 8-connected. The encoder puts q and -q of
-every pose in the two half-planes (model.vae), and either code is the same pose, so the planner
-works in one: the other would only double the box and halve the grid's resolution. Every node
+training data) in one half-plane (half = +1: z1 > 0, -1: z1 < 0) plus a margin, 8-connected. The
+encoder puts q and -q of every pose in the two half-planes (model.vae), and either code is the
+same pose, so a graph need only span one: spanning both would halve the grid's resolution. The
+two halves decode differently, though, so GeodesicPlanner can search a graph of each. Every node
 and every edge midpoint is decoded once, at build time. An edge's weight is its length in the
 embedding, split in a position part and an orientation part so that obstacles rescale only the
 first:
@@ -38,14 +39,15 @@ CUT_FACTOR = 2.0
 class LatentGraph:
     """Nodes, edges, weights (CSR, both directions) and the obstacle re-weighting."""
 
-    def __init__(self, vae: NumpyVAE, size: int = 100, margin: float = 0.1) -> None:
+    def __init__(self, vae: NumpyVAE, size: int = 100, margin: float = 0.1, half: int = 1) -> None:
         if size < 2:
             raise ValueError(f"grid size must be at least 2 (got {size})")
         t0 = time.perf_counter()
         self.vae, self.size = vae, int(size)
-        half = vae.centres[vae.centres[:, 0] > 0]  # the cluster of q . q_ref > 0
-        half = half if len(half) else vae.centres
-        lo, hi = half.min(0), half.max(0)
+        self.half = 1 if half >= 0 else -1
+        mine = vae.centres[self.half * vae.centres[:, 0] > 0]  # +1: the cluster of q . q_ref > 0
+        mine = mine if len(mine) else vae.centres
+        lo, hi = mine.min(0), mine.max(0)
         pad = margin * (hi - lo)
         self.lo, self.hi = lo - pad, hi + pad
         axes = [np.linspace(self.lo[k], self.hi[k], self.size) for k in range(2)]

@@ -90,7 +90,8 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     from planner.numpy_vae import NumpyVAE
 
     vae = NumpyVAE(model)
-    planner = GeodesicPlanner(vae, LatentGraph(vae, size=args.grid), samples=args.samples)
+    planner = GeodesicPlanner(vae, LatentGraph(vae, size=args.grid), samples=args.samples,
+                              mirror=LatentGraph(vae, size=args.grid, half=-1))  # fmt: skip
     planner.set_obstacles(spheres, hard=args.hard, clearance=args.clearance)
     try:
         geo = planner.plan(start, goal, via)

@@ -14,9 +14,9 @@ from planner.numpy_vae import NumpyVAE
 PRETRAINED = Path(__file__).resolve().parents[2] / "model" / "pretrained"
 
 
-def _graph(model) -> LatentGraph:
+def _graph(model, half: int = 1) -> LatentGraph:
     warm_up()
-    return LatentGraph(NumpyVAE(model), size=100)
+    return LatentGraph(NumpyVAE(model), size=100, half=half)
 
 
 @pytest.fixture(scope="session")
@@ -37,3 +37,14 @@ def grasp_model():
 @pytest.fixture(scope="session")
 def grasp_graph(grasp_model) -> LatentGraph:
     return _graph(grasp_model)
+
+
+@pytest.fixture(scope="session")
+def grasp_mirror(grasp_model) -> LatentGraph:
+    """The grasp graph over the other half-plane (GeodesicPlanner's mirror)."""
+    return _graph(grasp_model, half=-1)
+
+
+@pytest.fixture(scope="session")
+def pour_mirror(pour_model) -> LatentGraph:
+    return _graph(pour_model, half=-1)

@@ -17,9 +17,9 @@ from tests.planner.fidelity import dtw_distances, total_rotation_deg
 
 
 @pytest.fixture(scope="module")
-def grasp_results(grasp_graph):
+def grasp_results(grasp_graph, grasp_mirror):
     vae = grasp_graph.vae
-    planner = GeodesicPlanner(vae, grasp_graph, samples=200)
+    planner = GeodesicPlanner(vae, grasp_graph, samples=200, mirror=grasp_mirror)
     planner.set_obstacles([])
     ds = load_dataset(PRETRAINED / "grasp.npz")
     rows = []

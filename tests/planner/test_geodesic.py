@@ -97,3 +97,15 @@ def test_bad_poses_are_refused(planner, demos, pose, needle):
     with pytest.raises(PlanningError, match=needle) as exc:
         planner.plan(pose, demos[0][-1])
     assert str(exc.value).startswith("start:") and "\n" not in str(exc.value)
+
+
+def test_with_a_mirror_graph_the_shorter_half_plane_wins(pour_graph, pour_mirror, demos):
+    vae = pour_graph.vae
+    one = GeodesicPlanner(vae, pour_graph)
+    other = GeodesicPlanner(vae, pour_mirror)
+    both = GeodesicPlanner(vae, pour_graph, mirror=pour_mirror)
+    for d in demos[:5]:
+        lengths = [p.plan(d[0], d[-1]).graph_length for p in (one, other)]
+        assert both.plan(d[0], d[-1]).graph_length == min(lengths)
+        geo = other.plan(d[0], d[-1])
+        assert np.all(geo.latent[:, 0] < 0)  # the mirror graph plans in the other half-plane

@@ -1,8 +1,8 @@
 """The graph geodesic against the slower spline-energy geodesic (paper eq. 13) on the same end
 points: 10 random pairs of grasp demonstration poses. Issue 4 asks for the Riemannian lengths
-within 5% on all; measured 7 of 10, the others 5.3-12.7% longer: the valleys (h = 0.052) are
-narrower than the grid's spacing (0.046 x 0.080), and the optimised spline finds a way along
-them that the node path only approximates."""
+within 5% on all; measured 8 of 10 (both half-planes searched), the others 5.3% and 12.9%
+longer: the valleys (h = 0.052) are narrower than the grid's spacing (0.046 x 0.080), and the
+optimised spline finds a way along them that the node path only approximates."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from planner.spline_energy import spline_energy_geodesic
 from tests.planner.conftest import PRETRAINED
 
 
-def test_graph_length_close_to_spline_energy(grasp_graph):
+def test_graph_length_close_to_spline_energy(grasp_graph, grasp_mirror):
     vae = grasp_graph.vae
-    planner = GeodesicPlanner(vae, grasp_graph, samples=200)
+    planner = GeodesicPlanner(vae, grasp_graph, samples=200, mirror=grasp_mirror)
     planner.set_obstacles([])
     ds = load_dataset(PRETRAINED / "grasp.npz")
     pairs = np.random.default_rng(0).choice(len(ds.position), size=(10, 2), replace=False)

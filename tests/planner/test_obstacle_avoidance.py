@@ -26,9 +26,9 @@ def polyline_distance(path: np.ndarray, centre: np.ndarray) -> float:
 
 
 @pytest.fixture(scope="module")
-def setup(grasp_graph):
+def setup(grasp_graph, grasp_mirror):
     ds = load_dataset(PRETRAINED / "grasp.npz")
-    planner = GeodesicPlanner(grasp_graph.vae, grasp_graph, samples=200)
+    planner = GeodesicPlanner(grasp_graph.vae, grasp_graph, samples=200, mirror=grasp_mirror)
     cases = []
     for rows in ds.demo_slices():
         x, q = ds.position[rows], ds.orientation[rows]
@@ -52,8 +52,7 @@ def spheres_on_demo(x: np.ndarray, free, n: int) -> list[Sphere]:
 @pytest.mark.parametrize("n", [1, 2, 4])
 def test_spheres_on_the_path_are_kept_clear(setup, n):
     planner, cases = setup
-    graph = planner.graph
-    base = graph.weights.copy()
+    bases = [g.weights.copy() for g in planner.graphs]
     clear, unreachable = [], 0
     for x, start, goal, free in cases:
         spheres = spheres_on_demo(x, free, n)
@@ -70,7 +69,8 @@ def test_spheres_on_the_path_are_kept_clear(setup, n):
         clear.append(min(polyline_distance(geo.position, np.array(s.centre)) for s in spheres))
         assert geo.length > free.length
     planner.set_obstacles([])
-    assert np.array_equal(graph.weights, base)  # removal restores the weights bit for bit
+    for g, base in zip(planner.graphs, bases, strict=True):  # removal restores them bit for bit
+        assert np.array_equal(g.weights, base)
     print(f"\n{n} sphere(s) r {RADIUS} m on each of {len(cases)} grasp demos: "
           f"{len(clear)} planned, {unreachable} unreachable; clearance from the centres "
           f"min {1e3 * min(clear):.1f} mm (need {1e3 * REQUIRED:.0f})")  # fmt: skip
