@@ -89,9 +89,9 @@ class GeodesicPlanner:
             found = self._search_legs(poses)
             if best is None or found[1] < best[1][1]:
                 best = (g, found)
-        self._g, (legs, graph_length, sign) = best
-        if not np.isfinite(graph_length):
-            raise PlanningError(f"{legs}: not reachable on the graph (obstacles?)")
+        self._g, (legs, graph_length, sign, unreachable) = best
+        if unreachable is not None:
+            raise PlanningError(f"{unreachable}: not reachable on the graph (obstacles?)")
         smoothed = []
         for k, (z0, path, z1) in enumerate(legs):
             points, seg = self._shortcut(z0, path, z1)
@@ -101,8 +101,8 @@ class GeodesicPlanner:
         return self._smooth(points, seg, graph_length, sign, tuple(notes))
 
     def _search_legs(self, poses) -> tuple:
-        """([(z0, node path, z1) per leg], total length, goal sign) on the active graph; the
-        name of the first unreachable pose instead of the legs, with length inf."""
+        """([(z0, node path, z1) per leg], total length, goal sign, None) on the active graph,
+        or (legs so far, inf, sign, the name of the first pose it cannot reach)."""
         P = self.vae.position_dim
         z0 = self.code(poses[0][0][:P], poses[0][0][P:])
         legs, total, sign = [], 0.0, 1
@@ -111,12 +111,12 @@ class GeodesicPlanner:
             codes = self.vae.encode(np.stack([x, x]), np.stack([q, -q]))
             path, length, reached = self._search(z0, codes)
             if not np.isfinite(length):
-                return name, np.inf, sign
+                return legs, np.inf, sign, name
             sign = 1 if reached == 0 else -1
             legs.append((z0, path, codes[reached]))
             z0 = codes[reached]
             total += length
-        return legs, total, sign
+        return legs, total, sign, None
 
     def code(self, x: np.ndarray, q: np.ndarray) -> np.ndarray:
         """The latent code of a pose in the half-plane the graph covers: the encoder mean of

@@ -27,6 +27,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from planner.ambient import Sphere
+from planner.curve_length import embedding_parts
 from planner.numpy_vae import Decoded, NumpyVAE
 from planner.reweight import reweight_edges
 
@@ -58,8 +59,7 @@ class LatentGraph:
         self.edges = _grid_edges(self.size)
         a, b = self.edges[:, 0], self.edges[:, 1]
         d = self.decoded
-        self.pos_part = ((d.mu[b] - d.mu[a]) ** 2).sum(1) + ((d.sigma[b] - d.sigma[a]) ** 2).sum(1)
-        self.ori_part = ((d.m[b] - d.m[a]) ** 2).sum(1) + (d.s[b] - d.s[a]) ** 2
+        self.pos_part, self.ori_part = embedding_parts(d.take(a), d.take(b))
         self.midpoints = vae.decode_position(0.5 * (self.nodes[a] + self.nodes[b]))
         self.base_weights = np.sqrt(self.pos_part + self.ori_part)
         self._build_csr()

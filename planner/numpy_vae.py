@@ -78,7 +78,9 @@ class NumpyVAE:
         )
         self.kappa_w = float(model.kappa_scale) * np.logaddexp(0.0, as_np(model.kappa_raw))
         self.eps_precision, self.eps_kappa = model.eps_precision, model.eps_kappa
-        ratio = (self.wide_bandwidth / self.bandwidth) ** 2  # 16 for the shipped skills
+        # 16 for pour and toy_jc (one exp per feature, measured 6.2 ms instead of 8.0 ms of
+        # decoding a pour replan); 36 for grasp, which takes the two-exp path
+        ratio = (self.wide_bandwidth / self.bandwidth) ** 2
         k = round(float(np.log2(ratio))) if ratio >= 1 else -1
         self._squarings = k if k >= 0 and abs(ratio - 2.0**k) < 1e-9 * ratio else -1
         self._centres_sq = (self.centres**2).sum(1)
