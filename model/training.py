@@ -26,9 +26,10 @@ line (mean distance ratio 0.93) and grasp's differed from the demos by 42 mm (DT
 the narrow kernel alone most of the latent box saturated; with both (scales 0.25 and 1.0),
 0.09 and 14 mm. grasp uses 0.1 and 0.6 (configs/skills/grasp.yaml): with 0.25 and 1.0 the walls
 between neighbouring demonstrations were too low and its geodesics differed from 3 of the 8
-demos by more than 15 mm (DTW), with 0.1 and 0.6 from none (largest 12.1 mm). pour keeps 0.25
-and 1.0: at 0.1 sigma 3 h off the data falls below its median on the data in places (and its
-geodesics between cans and cups still leave the data by up to 50 mm).
+demos by more than 15 mm (DTW), with 0.1 and 0.6 from none (largest 12.1 mm). pour uses 0.1
+and 0.6 too: with 0.25 and 1.0 the geodesics of its group 0 rose straight from the start to the
+carry 20 cm above it (DTW 110-125 mm), with 0.1 and 0.6 the largest is 16.6 mm (0.15: 3 of 15
+over 15 mm; 0.075: group 0 cut across again).
 """
 
 from __future__ import annotations

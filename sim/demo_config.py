@@ -103,14 +103,15 @@ class ViaPoint(StrictModel):
 
 
 class StartSpec(StrictModel):
-    """Where a demo starts: demo k near `centres[k % len(centres)]`, hand horizontal.
+    """Where a demo starts: demo k near `centres[k % len(centres)]` (a pour group with its own
+    `start` starts there instead), hand horizontal.
 
     The start orientation is the side orientation with approach axis (hand z) at world yaw
     `yaw_deg`, turned by `twist_deg` about that axis, then by a random rotation of at most
     `orientation_jitter_deg`.
     """
 
-    centres: tuple[Vec3, ...] = Field(min_length=1)
+    centres: tuple[Vec3, ...] = ()
     position_jitter: Annotated[float, Field(ge=0, le=0.1)] = 0.02
     yaw_deg: Annotated[float, Field(ge=-180, le=180)] = 90.0
     twist_deg: Annotated[float, Field(ge=-180, le=180)] = 0.0
@@ -120,12 +121,16 @@ class StartSpec(StrictModel):
     @classmethod
     def _above_table(cls, v: tuple[Vec3, ...]) -> tuple[Vec3, ...]:
         for i, c in enumerate(v):
-            if not 0.1 <= c[2] <= 0.8:
-                raise ValueError(f"centres[{i}]: height {c[2]} m must be in [0.1, 0.8]")
-            d = math.hypot(c[0], c[1])
-            if not 0.2 <= d <= 0.8:
-                raise ValueError(f"centres[{i}]: {d:.3f} m from the base, outside [0.2, 0.8]")
+            _check_start_centre(c, f"centres[{i}]")
         return v
+
+
+def _check_start_centre(c: Vec3, key: str) -> None:
+    if not 0.1 <= c[2] <= 0.8:
+        raise ValueError(f"{key}: height {c[2]} m must be in [0.1, 0.8]")
+    d = math.hypot(c[0], c[1])
+    if not 0.2 <= d <= 0.8:
+        raise ValueError(f"{key}: {d:.3f} m from the base, outside [0.2, 0.8]")
 
 
 class ReachSpec(StrictModel):
@@ -187,8 +192,19 @@ class GraspDemos(DemoSpecBase):
 
 
 class PourGroup(StrictModel):
+    """Group i takes `can` to `cup`; its demos start near `start` if given, else at the shared
+    `start.centres` in turn (jitter and orientation from `start` either way)."""
+
     can: str
     cup: str
+    start: Vec3 | None = None
+
+    @field_validator("start")
+    @classmethod
+    def _start_above_table(cls, v: Vec3 | None) -> Vec3 | None:
+        if v is not None:
+            _check_start_centre(v, "start")
+        return v
 
 
 class LiftSpec(StrictModel):
@@ -300,7 +316,13 @@ def _need(scene: SceneSpec, name: str, kind: str, key: str, source: str) -> Scen
 def _cross_check(scene: SceneSpec, demos: DemoSpec, source: str) -> None:
     if isinstance(demos, GraspDemos):
         cans = [_need(scene, demos.target, "can", "demos.target", source)]
+        if not demos.start.centres:
+            raise ConfigError(f"{source}: demos.start.centres: at least one start is needed")
     else:
+        if not demos.start.centres and any(g.start is None for g in demos.groups):
+            raise ConfigError(
+                f"{source}: demos.start.centres: needed for the groups without their own start"
+            )
         cans = []
         for i, g in enumerate(demos.groups):
             cans.append(_need(scene, g.can, "can", f"demos.groups[{i}].can", source))

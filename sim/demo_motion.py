@@ -33,6 +33,7 @@ from sim.demo_config import (
     ReachSpec,
     SceneObject,
     SceneSpec,
+    Vec3,
     ViaPoint,
 )
 from sim.panda_scene import OBJECT_LIFT, TABLE_TOP_Z
@@ -266,9 +267,10 @@ def demo_timing(spec: DemoSpec, robot: TimingLimits, d: _Draw) -> TimingLimits:
 
 
 def _reach_and_grasp(
-    spec: DemoSpec, can: SceneObject, d: _Draw, start_no: int
+    spec: DemoSpec, can: SceneObject, d: _Draw, start_no: int, centre: Vec3 | None = None
 ) -> tuple[Array, Array, Array, Array, ScriptedMotion]:
-    """Start pose, grasp pose and the reach + straight approach motion."""
+    """Start pose (near `centre`, else the shared start centre `start_no`), grasp pose and the
+    reach + straight approach motion."""
     st, g = spec.start, spec.grasp
     # the grasp: TCP on the can's axis at grasp height, approach axis horizontal-ish
     yaw = bearing(can) + math.radians(g.yaw_from_bearing_deg) + d.angle(g.yaw_jitter_deg)
@@ -278,8 +280,8 @@ def _reach_and_grasp(
     a = horizontal(R_g[:, 2])
     p_pre = p_g - g.standoff * a
     # the start
-    centre = np.array(st.centres[start_no % len(st.centres)])
-    p_s = centre + d.vec(st.position_jitter)
+    c = np.array(st.centres[start_no % len(st.centres)] if centre is None else centre)
+    p_s = c + d.vec(st.position_jitter)
     R_s = random_rotation(d.rng, st.orientation_jitter_deg) @ side_rotation(
         math.radians(st.yaw_deg), 0.0, math.radians(st.twist_deg)
     )
@@ -340,7 +342,7 @@ def plan_demo(
     assert isinstance(spec, PourDemos)
     grp = spec.groups[group]
     can, cup = scene.object(grp.can), scene.object(grp.cup)
-    p_s, R_s, p_g, R_g, reach = _reach_and_grasp(spec, can, d, start_no)
+    p_s, R_s, p_g, R_g, reach = _reach_and_grasp(spec, can, d, start_no, grp.start)
     carry, p_p, R_p = _pour_motion(spec, can, cup, d, p_g, R_g)
     return DemoPlan(
         group,

@@ -1,6 +1,10 @@
 # Multi-mode pouring (paper Sec. V-B, Fig. 6): three cans on the left of the table, three cups on
 # the right; group i takes can i to cup i. Cans and cups are in opposite order, so the three carry
-# paths cross in front of the robot and geodesics can switch between the groups.
+# paths cross in front of the robot and geodesics can switch between the groups. Each group starts
+# low beside its own can, on the line of its side approach: from there, the demonstrated way to the
+# cup (in, up, across) is also the shortest way on the data. (Starts shared by all groups, above
+# the crossing, gave demos whose start-to-pour geodesic skips the can: 120-150 mm off the demo
+# even through the data points themselves.)
 # `scene` and `demos` are read by sim.demo_config (`geoskill demos --skill pour` records them in
 # MuJoCo); `model` and `training` are read by model.skill_config. Units SI, degrees.
 name: pour
@@ -24,9 +28,10 @@ scene:
 demos:
   type: pour
   groups:
-    - {can: can0, cup: cup0}
-    - {can: can1, cup: cup1}
-    - {can: can2, cup: cup2}
+    # start: 0.24 m back from the can along the grasp's approach line, 0.14 m above the table
+    - {can: can0, cup: cup0, start: [0.437, 0.054, 0.14]}
+    - {can: can1, cup: cup1, start: [0.552, 0.150, 0.14]}
+    - {can: can2, cup: cup2, start: [0.667, 0.247, 0.14]}
   count: 5                    # demos per group
   seed_offset: 0
   max_attempts: 3
@@ -38,17 +43,13 @@ demos:
   duration_jitter: 0.15
   settle_time: 0.3
   ik_seed: [0.0, 0.2, 0.1, -2.2, 1.1, 1.5, -1.9]
-  start:
-    centres:
-      - [0.35, 0.00, 0.42]
-      - [0.42, 0.05, 0.38]
-      - [0.30, -0.05, 0.45]
-    position_jitter: 0.03
+  start:                      # the groups' starts above, with these jitters and orientation
+    position_jitter: 0.02
     yaw_deg: 90
     twist_deg: 180            # hand x up, like the grasp below
     orientation_jitter_deg: 5
   reach:
-    duration: 2.5
+    duration: 1.5
     via:
       - {at: 0.5, offset: [0.0, 0.0, 0.04], jitter: 0.02}
     rotate: [0.1, 0.85]
@@ -88,16 +89,17 @@ model:                        # the VAE (model.skill_config.ModelConfig, model/v
   latent_dim: 2
   hidden: [200, 100]          # encoder widths; the decoder mirrors them
   rbf_centres: 500            # k-means centres of the uncertainty RBF networks
-  rbf_bandwidth_scale: 0.25   # narrow bandwidth h = scale * spread of the centres / 4
-  rbf_wide_scale: 1.0         # wide bandwidth H, the same way: sigma keeps growing far out
+  rbf_bandwidth_scale: 0.1    # narrow bandwidth h = scale * spread of the centres / 4 (0.25
+                              # let geodesics cut across the gaps between the groups)
+  rbf_wide_scale: 0.6         # wide bandwidth H, the same way: sigma keeps growing far out
   rbf_wide_weight: 1.0e-5     # the wide kernel's weight f (small: valleys stay narrow)
   eps_precision: 1.0e-12      # floor of the position precision (normalised units)
   eps_kappa: 1.0e-2           # floor of the vMF concentration
   cluster_offset: 1.0         # the q and -q clusters keep |z1| > this
 
 training:                     # the two phases (model.skill_config.TrainingConfig, model/training.py)
-  # 15 long demos (23309 rows) in a 2-D latent: 300 epochs at 1e-3 left a median position
-  # error of 5.7 mm; 600 at 2e-3 give 4.5 mm (p95 14.7 mm) and 1.9 deg (p95 4.0 deg)
+  # 15 long demos (21675 rows) in a 2-D latent: 300 epochs at 1e-3 left a median position
+  # error of 5.7 mm (earlier demos); 600 at 2e-3 give 3.5 mm (p95 9.6 mm) and 1.7 deg (p95 3.2)
   epochs: 600
   rbf_epochs: 200
   batch_size: 256

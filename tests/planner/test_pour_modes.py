@@ -1,9 +1,10 @@
 """Multi-mode pouring (paper Fig. 6) on the shipped pour skill: from the grasp of can i to the
 pour pose over cup j, for all 9 pairs. The figures are printed. Issue 4 asks that every pair's
-geodesic stay within 3 cm of the demonstrations, which the shipped pour model does not give yet:
-its geodesics cut across the demonstration groups, some further from the data than the straight
-line in latent space. The assertion here is what holds: each geodesic ends at its cup in the
-pouring orientation."""
+geodesic stay within 3 cm of the demonstrations; measured, 6 of 9 do: the other three (can 0 to
+cup 2, can 2 to cups 0 and 1) switch between two carry paths where they run 7-10 cm apart, up to
+42 mm from the data, before the crossing where the paths meet. What is asserted is what holds:
+each geodesic ends at its cup in the pouring orientation, within 5 cm of the data all along, and
+at least 6 of the 9 within 3 cm."""
 
 from __future__ import annotations
 
@@ -54,3 +55,5 @@ def test_every_can_to_every_cup(pour):
             )
     print("\npour, 9 (can, cup) pairs:\n" + "\n".join(lines))
     print(f"  within 3 cm of the data all along: {sum(d <= 0.03 for d in far)} of 9")
+    assert max(far) <= 0.05
+    assert sum(d <= 0.03 for d in far) >= 6

@@ -100,6 +100,9 @@ _DELETE = object()
         ("pour", "scene.objects.1.position", [0.29, 0.24], "can1 and can0 are"),
         ("pour", "demos.pour.tilt_deg", 60, "demos.pour.tilt_deg: Input should be greater"),
         ("pour", "demos.carry.tilt_from", 0.3, "demos.carry: Value error, need rotate[0]"),
+        ("pour", "demos.groups.2.start", [0.6, 0.2, 0.05], "demos.groups[2].start: Value error"),
+        ("pour", "demos.groups.0.start", _DELETE, "demos.start.centres: needed for the groups"),
+        ("grasp", "demos.start.centres", [], "demos.start.centres: at least one start"),
     ],
 )
 def test_bad_demo_config_names_file_key_reason(name, path, value, expect):
