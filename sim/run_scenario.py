@@ -12,13 +12,15 @@ from tqdm import tqdm
 
 from controller.controller import PARTS, CartesianController
 from controller.ik import solve_ik
+from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat, quat_angle, quat_to_matrix
+from controller.replanner import Replanner, ReplanSettings
 from controller.robot_config import RobotConfig
 from controller.robot_model import PandaModel, build_panda_model
 from sim.mujoco_robot import MujocoPanda
 from sim.panda_scene import build_scene
-from sim.scenario import Scenario
+from sim.scenario import GeodesicPath, Scenario
 
 DEADLINE_US = 1000.0
 
@@ -29,10 +31,8 @@ class RunResult:
     log: dict[str, np.ndarray]
 
 
-def start_configuration(sc: Scenario, cfg: RobotConfig, panda: PandaModel) -> np.ndarray:
-    if sc.start.joint is not None:
-        return np.array(sc.start.joint, dtype=float)
-    pose = np.array(sc.start.pose)
+def solve_start(cfg: RobotConfig, panda: PandaModel, pose: np.ndarray) -> np.ndarray:
+    """Joint configuration of a TCP start pose, by IK from the posture."""
     return solve_ik(
         panda,
         pose[:3],
@@ -41,6 +41,62 @@ def start_configuration(sc: Scenario, cfg: RobotConfig, panda: PandaModel) -> np
         np.array(cfg.position_min),
         np.array(cfg.position_max),
     )
+
+
+@dataclass
+class Motion:
+    """What the loop follows: the start configuration, the first path, the goal pose and, for a
+    geodesic path with its obstacle metric, the re-planner and how often it runs (steps)."""
+
+    q0: np.ndarray
+    path: PosePath
+    goal: np.ndarray
+    replanner: Replanner | None = None
+    replan_steps: int = 0
+
+
+def plan_motion(
+    sc: Scenario, cfg: RobotConfig, panda: PandaModel, obstacles: ObstacleState, source: str
+) -> Motion:
+    """The scenario's motion. Waypoints: joined by straight lines and slerp from the start. A
+    geodesic: planned on the skill's shipped model from path.start (or, without the obstacle
+    metric, the straight pose interpolation from the same start to the same goal)."""
+    if not isinstance(sc.path, GeodesicPath):
+        assert sc.start is not None
+        if sc.start.joint is not None:
+            q0 = np.array(sc.start.joint, dtype=float)
+        else:
+            q0 = solve_start(cfg, panda, np.array(sc.start.pose))
+        start_pose = _tcp_pose(panda, q0)
+        poses = np.array(sc.path.poses, dtype=float)
+        if (
+            np.linalg.norm(poses[0, :3] - start_pose[:3]) > 1e-3
+            or quat_angle(poses[0, 3:], start_pose[3:]) > 1e-3
+        ):
+            poses = np.vstack([start_pose, poses])
+        return Motion(q0, PosePath.from_waypoints(poses, cfg.timing), poses[-1])
+    from sim.geodesic_setup import skill_planner
+
+    sp = skill_planner(sc, source)
+    q0 = solve_start(cfg, panda, sp.start)
+    start_pose = _tcp_pose(panda, q0)
+    if not sc.path.obstacle_metric:
+        path = PosePath.from_waypoints(np.array([start_pose, sp.goal]), cfg.timing)
+        return Motion(q0, path, sp.goal)
+    g = sc.path
+    settings = ReplanSettings(eta=g.eta, inflate=g.inflate, clearance=g.clearance)
+    replanner = Replanner(sp.planner, sp.goal, cfg.timing, settings)
+    path = replanner.first_path(start_pose, obstacles)
+    steps = max(1, round(g.replan_period / cfg.control_period))
+    return Motion(q0, path, sp.goal, replanner, steps)
+
+
+def _tcp_pose(panda: PandaModel, q: np.ndarray) -> np.ndarray:
+    from controller.dynamics import RobotDynamics
+
+    dyn = RobotDynamics(panda)
+    dyn.update(q, np.zeros(7))
+    return np.concatenate([dyn.tcp_position, matrix_to_quat(dyn.tcp_rotation)])
 
 
 def _with_speed(cfg: RobotConfig, sc: Scenario) -> RobotConfig:
@@ -56,27 +112,23 @@ def run_scenario(
     seed: int = 0,
     distance_constraints: bool = True,
     progress: bool = True,
+    source: str | None = None,
 ) -> RunResult:
-    """Simulate `sc` for its duration with the safety-filtered controller (1 kHz, lock-step)."""
+    """Simulate `sc` for its duration with the safety-filtered controller (1 kHz, lock-step:
+    a geodesic is re-planned synchronously every path.replan_period of simulated time while the
+    obstacles move). `source` names the scenario file in error messages."""
     cfg = _with_speed(cfg, sc)
     panda = build_panda_model(cfg)
     obstacles = sc.scripted_obstacles(seed)
+    motion = plan_motion(sc, cfg, panda, obstacles.state(0.0), source or sc.name)
     scene = build_scene(cfg, obstacles.radius.tolist())
     robot = MujocoPanda(scene)
-    q0 = start_configuration(sc, cfg, panda)
-    robot.set_joint_state(q0)
+    robot.set_joint_state(motion.q0)
     ctrl = CartesianController(cfg, panda, sc.safety_margin, distance_constraints)
-
-    ctrl.dyn.update(q0, np.zeros(7))
-    start_pose = np.concatenate([ctrl.dyn.tcp_position, matrix_to_quat(ctrl.dyn.tcp_rotation)])
-    poses = np.array(sc.path.poses, dtype=float)
-    if (
-        np.linalg.norm(poses[0, :3] - start_pose[:3]) > 1e-3
-        or quat_angle(poses[0, 3:], start_pose[3:]) > 1e-3
-    ):
-        poses = np.vstack([start_pose, poses])
-    ctrl.set_path(PosePath.from_waypoints(poses, cfg.timing))
-    goal = poses[-1]
+    ctrl.dyn.update(motion.q0, np.zeros(7))
+    ctrl.set_path(motion.path)
+    goal = motion.goal
+    replanner = motion.replanner
 
     dt = cfg.control_period
     n = round(sc.duration / dt)
@@ -113,6 +165,8 @@ def run_scenario(
                 replaced = True
             obs = obstacles.state(t)
             robot.set_obstacles(obs)
+            if replanner is not None and i % motion.replan_steps == 0 and i > 0:
+                _replan(ctrl, replanner, obs)
             q, dq = robot.read_joint_state()
             t0 = time.perf_counter()
             info = ctrl.step(q, dq, robot.read_obstacles())
@@ -153,9 +207,39 @@ def run_scenario(
     pos_err = float(np.linalg.norm(ctrl.dyn.tcp_position - goal[:3]))
     ori_err = float(np.degrees(quat_angle(matrix_to_quat(ctrl.dyn.tcp_rotation), goal[3:])))
     summary = summarise(sc, cfg, seed, log, ctrl, pos_err, ori_err, collisions, contact_steps)
+    summary["skill"] = sc.skill
+    if replanner is not None:
+        summary["planner"] = planner_summary(replanner)
     summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
     summary["distance_constraints"] = distance_constraints
     return RunResult(summary, log)
+
+
+def _replan(ctrl: CartesianController, replanner: Replanner, obs: ObstacleState) -> None:
+    """Re-plan from ahead of the command if the obstacles moved, and switch to the new path."""
+    cmd = ctrl.timing.last_command
+    if cmd is None or not replanner.obstacles_moved(obs):
+        return
+    new = replanner.replan(cmd.s, cmd.s_dot, obs)
+    if new is not None:
+        ctrl.set_path(new)
+
+
+def planner_summary(replanner: Replanner) -> dict[str, Any]:
+    """summary.json's `planner`: re-plan counts and wall times (the first plan included)."""
+    st = replanner.stats
+    ms = np.array(st.ms) if st.ms else np.zeros(1)
+    return {
+        "replans": st.replans,
+        "replan_ms_p50": float(np.percentile(ms, 50)),
+        "replan_ms_p99": float(np.percentile(ms, 99)),
+        "replan_ms_max": float(ms.max()),
+        "late_plans": 0,  # lock-step: every plan is used in the step it was asked for
+        "hard": st.hard,
+        "soft_only": st.soft,
+        "failed": st.failed,
+        "rejected": st.rejected,
+    }
 
 
 def limit_violations(cfg: RobotConfig, log: dict[str, np.ndarray]) -> dict[str, int]:

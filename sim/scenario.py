@@ -51,6 +51,39 @@ class WaypointPath(StrictModel):
         return tuple(_unit_quat(p, f"poses[{i}]") for i, p in enumerate(v))
 
 
+class PoseRef(StrictModel):
+    """A pose of a geodesic path: given (`pose`), or the first or last pose of a demonstration
+    of the skill (`demo`: its index; `group`: the first demo of that group)."""
+
+    pose: Pose | None = None
+    demo: Annotated[int, Field(ge=0)] | None = None
+    group: Annotated[int, Field(ge=0)] | None = None
+    at: Literal["start", "end"] = "start"
+
+    @model_validator(mode="after")
+    def _one(self) -> PoseRef:
+        if sum(v is not None for v in (self.pose, self.demo, self.group)) != 1:
+            raise ValueError("give exactly one of `pose`, `demo` or `group`")
+        if self.pose is not None:
+            object.__setattr__(self, "pose", _unit_quat(self.pose, "pose"))
+        return self
+
+
+class GeodesicPath(StrictModel):
+    """The skill's geodesic from `start` to `goal`, re-planned every `replan_period` seconds
+    while obstacles move; obstacles enter the planner as spheres of radius + `inflate` with cost
+    scale `eta`, kept out by `clearance` beyond that (hard mode) when the manifold allows."""
+
+    type: Literal["geodesic"]
+    start: PoseRef
+    goal: PoseRef
+    eta: Annotated[float, Field(ge=0, le=1e3)] = 20.0
+    inflate: Annotated[float, Field(ge=0, le=0.3)] = 0.08
+    clearance: Annotated[float, Field(ge=0, le=0.1)] = 0.01
+    replan_period: Annotated[float, Field(ge=0.001, le=1.0)] = 0.01
+    obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
+
+
 class Replacement(StrictModel):
     """Replace the path mid-motion (tests the timing's continuity): at time `at`, new poses."""
 
@@ -70,14 +103,26 @@ class Scenario(StrictModel):
     description: str = ""
     duration: Annotated[float, Field(gt=0, le=600)]
     safety_margin: Annotated[float, Field(ge=0, le=0.2)]
-    start: StartSpec
-    path: WaypointPath
+    skill: str | None = Field(default=None, pattern=r"^[A-Za-z][A-Za-z0-9_]*$", max_length=64)
+    start: StartSpec | None = None  # a geodesic path starts at its own start pose
+    path: Annotated[WaypointPath | GeodesicPath, Field(discriminator="type")]
     replace_path: Replacement | None = None
     obstacles: tuple[ObstacleSpec, ...] = ()
     jitter: Jitter = Jitter()
     max_linear_velocity: Pos | None = None  # overrides robot.yaml's timing limit if lower
     goal_position_tolerance: Pos = 0.01
     goal_orientation_tolerance_deg: Pos = 5.0
+
+    @model_validator(mode="after")
+    def _path_needs(self) -> Scenario:
+        if isinstance(self.path, GeodesicPath):
+            if self.skill is None:
+                raise ValueError("skill: a geodesic path needs the skill it is planned on")
+            if self.start is not None:
+                raise ValueError("start: a geodesic path starts at path.start; remove `start`")
+        elif self.start is None:
+            raise ValueError("start: a waypoint path needs a start (joint or pose)")
+        return self
 
     def scripted_obstacles(self, seed: int) -> ScriptedObstacles:
         rng = np.random.default_rng(seed)

@@ -1,0 +1,216 @@
+"""Geodesic re-planning for the control loop (paper Sec. IV-B/C, DESIGN.md section 7).
+
+Each re-plan starts at a pose a little ahead of the command on the path being tracked, plans the
+geodesic from there to the goal with the obstacles' current positions in the ambient metric, and
+joins it onto the tracked path: the new path is the old one up to that pose, then a cross-fade
+over `blend` metres from the old path's continuation to the geodesic, then the geodesic. The
+command, still on the shared part when the new path is switched in, never jumps, and the path
+keeps its direction at the join. The decoded geodesic ends a few millimetres off the goal (the
+decoder's reconstruction error): that offset fades in over the last `blend` metres, so the path
+ends exactly at the goal (and the first path starts exactly at the start pose the same way).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from controller.interface import ObstacleState
+from controller.pose_path import PosePath
+from controller.quaternion import (
+    quat_conjugate,
+    quat_from_rotvec,
+    quat_make_continuous,
+    quat_multiply,
+    quat_to_rotvec,
+)
+from controller.robot_config import TimingLimits
+from planner.ambient import Sphere
+from planner.geodesic import Geodesic, GeodesicPlanner, PlanningError
+
+
+@dataclass(frozen=True)
+class ReplanSettings:
+    """How obstacles enter the planner and how new paths are joined (SI units)."""
+
+    eta: float = 20.0  # cost scale of the obstacles' ambient metric
+    inflate: float = 0.08  # the planner's sphere = obstacle radius + inflate (hand + margin)
+    clearance: float = 0.01  # hard mode: the path keeps this beyond each inflated sphere
+    lead_time: float = 0.03  # s: join this far ahead of the command (at its current speed)
+    min_lead: float = 0.01  # scaled arc length: join at least this far ahead
+    blend: float = 0.05  # m: the decoder's end offsets fade out over this arc length
+    finish: float = 0.05  # scaled arc length: no re-plans this close to the goal
+    moved: float = 0.002  # m: an obstacle that moved less than this since the last plan has not
+
+
+@dataclass
+class ReplanStats:
+    """Counts and wall times of the re-plans (what summary.json's `planner` reports)."""
+
+    replans: int = 0
+    hard: int = 0  # planned with the hard keep-out
+    soft: int = 0  # the keep-out walled the goal off: planned with the soft metric only
+    failed: int = 0  # no path (kept tracking the last one)
+    rejected: int = 0  # a path with non-finite values (never passed on)
+    ms: list[float] = field(default_factory=list)
+
+
+def fade(u: np.ndarray) -> np.ndarray:
+    """Quintic smoothstep on [0, 1]: 0 at u <= 0, 1 at u >= 1, flat at both ends."""
+    u = np.clip(u, 0.0, 1.0)
+    return u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
+
+
+def _aligned(q: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Quaternion rows q with the sign that agrees with the rows (or row) ref."""
+    sign = np.where(np.sum(q * ref, axis=-1, keepdims=True) >= 0, 1.0, -1.0)
+    return q * sign
+
+
+def _turned(q: np.ndarray, q_from: np.ndarray, q_to: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Rows q turned by the share w of the rotation from q_from to q_to (world frame)."""
+    r = quat_to_rotvec(quat_multiply(_aligned(q_to, q_from), quat_conjugate(q_from)))
+    return quat_multiply(quat_from_rotvec(w[:, None] * r[None]), q)
+
+
+def blend_ends(
+    geo: Geodesic, start: np.ndarray | None, goal: np.ndarray, blend: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The geodesic's samples moved to end exactly at `goal` (and start at `start` unless None;
+    poses x, y, z, qw, qx, qy, qz): the offsets fade out over `blend` metres of path."""
+    p = geo.position.copy()
+    q = quat_make_continuous(geo.orientation)
+    arc = geo.arc_length
+    L = max(float(arc[-1]), 1e-9)
+    b = max(min(blend, 0.5 * L), 1e-9)
+    w1 = fade((arc - (L - b)) / b)
+    p += w1[:, None] * (goal[:3] - p[-1])
+    q = _turned(q, q[-1], goal[3:], w1)
+    if start is not None:
+        w0 = 1.0 - fade(arc / b)
+        p += w0[:, None] * (start[:3] - p[0])
+        q = _turned(q, q[0], start[3:], w0)
+    return p, q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def cross_fade(
+    old: np.ndarray, p: np.ndarray, q: np.ndarray, arc: np.ndarray, blend: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """From the old path's poses `old` (N, 7), sampled at the same arc lengths `arc` as the
+    geodesic's samples p, q, to the geodesic: weight fade(arc / blend) on the geodesic."""
+    w = fade(arc / max(blend, 1e-9))[:, None]
+    q_old = _aligned(old[:, 3:], q)
+    pos = (1.0 - w) * old[:, :3] + w * p
+    quat = (1.0 - w) * q_old + w * q
+    return pos, quat / np.linalg.norm(quat, axis=1, keepdims=True)
+
+
+class Replanner:
+    """Plans the first path and every re-plan of one motion from its start to `goal`."""
+
+    def __init__(
+        self,
+        planner: GeodesicPlanner,
+        goal: np.ndarray,
+        limits: TimingLimits,
+        settings: ReplanSettings | None = None,
+    ) -> None:
+        self.planner = planner
+        self.goal = np.asarray(goal, dtype=float)
+        self.limits = limits
+        self.settings = settings or ReplanSettings()
+        self.stats = ReplanStats()
+        self.path: PosePath | None = None  # the last path handed out
+        self.geodesic: Geodesic | None = None  # and the geodesic it ends with
+        self._planned_at: np.ndarray | None = None  # obstacle centres of the last plan
+
+    # ---- obstacles ------------------------------------------------------------------------
+    def spheres(self, obstacles: ObstacleState) -> list[Sphere]:
+        s = self.settings
+        return [Sphere(tuple(map(float, c)), float(r) + s.inflate, s.eta)
+                for c, r in zip(obstacles.position, obstacles.radius, strict=True)]  # fmt: skip
+
+    def obstacles_moved(self, obstacles: ObstacleState) -> bool:
+        """Whether any obstacle centre moved by more than `moved` since the last plan."""
+        last = self._planned_at
+        if last is None or last.shape != obstacles.position.shape:
+            return True
+        return bool(np.any(np.linalg.norm(obstacles.position - last, axis=1) > self.settings.moved))
+
+    # ---- planning -------------------------------------------------------------------------
+    def _plan(self, start: np.ndarray, obstacles: ObstacleState) -> Geodesic | None:
+        """The geodesic from `start` with the hard keep-out, or with the soft metric alone when
+        the keep-out walls the goal off; None (counted) when neither finds one."""
+        st, s = self.stats, self.settings
+        spheres = self.spheres(obstacles)
+        self._planned_at = obstacles.position.copy()
+        for hard in (True, False) if spheres else (False,):
+            self.planner.set_obstacles(spheres, hard=hard, clearance=s.clearance)
+            try:
+                geo = self.planner.plan(start, self.goal)
+            except PlanningError:
+                continue
+            st.hard += hard and bool(spheres)
+            st.soft += not hard and bool(spheres)
+            return geo
+        st.failed += 1
+        return None
+
+    def first_path(self, start: np.ndarray, obstacles: ObstacleState) -> PosePath:
+        """The path from the start pose (raises PlanningError when there is none)."""
+        t0 = time.perf_counter()
+        geo = self._plan(np.asarray(start, dtype=float), obstacles)
+        if geo is None:
+            raise PlanningError("no geodesic from the start pose to the goal")
+        p, q = blend_ends(geo, np.asarray(start, dtype=float), self.goal, self.settings.blend)
+        path = self._path_from(p, q, geo)
+        if path is None:
+            raise PlanningError("the planned path is not finite")
+        self._record(t0)
+        return path
+
+    def replan(self, s: float, s_dot: float, obstacles: ObstacleState) -> PosePath | None:
+        """A new path joined onto the current one ahead of the command at arc length `s` (speed
+        `s_dot`), or None: no path yet, too close to the goal, or no plan found."""
+        path, st = self.path, self.settings
+        if path is None or path.length - s < st.finish:
+            return None
+        t0 = time.perf_counter()
+        join = min(s + max(st.min_lead, s_dot * st.lead_time), path.length - st.finish)
+        if join <= s:
+            return None
+        # the shared part: samples of the current path from the command to the join pose
+        n = max(2, math.ceil((join - s) / 0.005) + 1)
+        shared = self._poses(path, np.linspace(s, join, n))
+        geo = self._plan(shared[-1], obstacles)
+        if geo is None:
+            return None
+        p, q = blend_ends(geo, None, self.goal, st.blend)
+        fading = geo.arc_length < st.blend
+        ahead = self._poses(path, np.minimum(join + geo.arc_length[fading], path.length))
+        p[fading], q[fading] = cross_fade(ahead, p[fading], q[fading],
+                                          geo.arc_length[fading], st.blend)  # fmt: skip
+        new = self._path_from(np.vstack([shared[:-1, :3], p]), np.vstack([shared[:-1, 3:], q]), geo)
+        if new is not None:
+            self._record(t0)
+        return new
+
+    @staticmethod
+    def _poses(path: PosePath, s: np.ndarray) -> np.ndarray:
+        """(len(s), 7) poses of `path` at the scaled arc lengths s."""
+        return np.array([np.concatenate(path.evaluate(float(u))[:2]) for u in s])
+
+    def _path_from(self, p: np.ndarray, q: np.ndarray, geo: Geodesic) -> PosePath | None:
+        if not (np.all(np.isfinite(p)) and np.all(np.isfinite(q))):
+            self.stats.rejected += 1
+            return None
+        path = PosePath.from_samples(p, q, self.limits)
+        self.path, self.geodesic = path, geo
+        return path
+
+    def _record(self, t0: float) -> None:
+        self.stats.replans += 1
+        self.stats.ms.append((time.perf_counter() - t0) * 1e3)

@@ -1,0 +1,99 @@
+"""Re-planning on the shipped grasp skill (real planner, real paths): the first path starts and
+ends exactly at the poses asked for, a re-plan is joined onto the tracked path without a jump in
+pose or direction, and moving obstacles bend the new path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from controller.interface import ObstacleState
+from controller.quaternion import quat_angle
+from controller.replanner import Replanner, ReplanSettings, fade
+from controller.robot_config import load_robot_config
+from model.checkpoint import load_checkpoint
+from model.dataset import load_dataset
+from planner.geodesic import GeodesicPlanner
+from planner.graph_search import warm_up
+from planner.latent_graph import LatentGraph
+from planner.numpy_vae import NumpyVAE
+from sim.model_cli import PRETRAINED_DIR
+
+
+@pytest.fixture(scope="module")
+def grasp():
+    warm_up()
+    vae = NumpyVAE(load_checkpoint(PRETRAINED_DIR / "grasp.pt")[0])
+    planner = GeodesicPlanner(vae, LatentGraph(vae), samples=200, mirror=LatentGraph(vae, half=-1))
+    ds = load_dataset(PRETRAINED_DIR / "grasp.npz")
+    r = ds.demo_slices()[0]
+    start = np.r_[ds.position[r[0]], ds.orientation[r[0]]]
+    goal = np.r_[ds.position[r[-1]], ds.orientation[r[-1]]]
+    return planner, start, goal, load_robot_config().timing
+
+
+def obstacle(centre, radius=0.04) -> ObstacleState:
+    z = np.zeros((1, 3))
+    return ObstacleState(np.array([centre], dtype=float), z, z.copy(), np.array([radius]))
+
+
+def pose(path, s):
+    return np.concatenate(path.evaluate(s)[:2])
+
+
+def test_fade_is_a_flat_step():
+    u = np.linspace(-0.5, 1.5, 201)
+    f = fade(u)
+    assert f[0] == 0 and f[-1] == 1 and np.all(np.diff(f) >= 0)
+    assert fade(np.array([0.5]))[0] == pytest.approx(0.5)
+
+
+def test_first_path_starts_and_ends_at_the_poses(grasp):
+    planner, start, goal, limits = grasp
+    rp = Replanner(planner, goal, limits)
+    path = rp.first_path(start, ObstacleState.empty())
+    for s, want in ((0.0, start), (path.length, goal)):
+        got = pose(path, s)
+        assert np.linalg.norm(got[:3] - want[:3]) < 1e-6
+        assert quat_angle(got[3:], want[3:]) < 1e-6
+    # the geodesic itself ends a few mm off (reconstruction error): that is what was blended
+    off = np.linalg.norm(rp.geodesic.position[-1] - goal[:3])
+    assert 1e-4 < off < 0.02
+    assert rp.stats.replans == 1 and rp.stats.failed == 0
+
+
+def test_replan_joins_without_a_jump_and_bends_around_the_obstacle(grasp):
+    planner, start, goal, limits = grasp
+    rp = Replanner(planner, goal, limits, ReplanSettings(inflate=0.05))
+    old = rp.first_path(start, ObstacleState.empty())
+    s_now = 0.25 * old.length
+    here = pose(old, s_now)
+    # an obstacle just beside the old path, well ahead of the command
+    ahead = pose(old, 0.6 * old.length)[:3]
+    side = np.cross(old.evaluate(0.6 * old.length, 1.0)[2], [0.0, 0.0, 1.0])
+    centre = ahead + 0.03 * side / np.linalg.norm(side)
+    new = rp.replan(s_now, 0.1, obstacle(centre))
+    assert new is not None and rp.path is new
+    # the same pose where the command is, and the same direction (no kink at the join)
+    assert np.linalg.norm(pose(new, 0.0)[:3] - here[:3]) < 1e-4
+    assert quat_angle(pose(new, 0.0)[3:], here[3:]) < 1e-3
+    t_old, t_new = old.evaluate(s_now, 1.0)[2], new.evaluate(0.0, 1.0)[2]
+    cos = t_old @ t_new / (np.linalg.norm(t_old) * np.linalg.norm(t_new))
+    assert cos > 0.99
+    # it still ends at the goal, and passes the obstacle farther than the old path did
+    assert np.linalg.norm(pose(new, new.length)[:3] - goal[:3]) < 1e-6
+    s_old = np.linspace(0, old.length, 400)
+    s_new = np.linspace(0, new.length, 400)
+    d_old = min(np.linalg.norm(pose(old, s)[:3] - centre) for s in s_old)
+    d_new = min(np.linalg.norm(pose(new, s)[:3] - centre) for s in s_new)
+    assert d_new > d_old + 0.01
+
+
+def test_no_replan_near_the_goal_or_for_still_obstacles(grasp):
+    planner, start, goal, limits = grasp
+    rp = Replanner(planner, goal, limits)
+    obs = obstacle([0.2, 0.5, 0.6])
+    path = rp.first_path(start, obs)
+    assert not rp.obstacles_moved(obs)
+    assert rp.obstacles_moved(obstacle([0.2, 0.5, 0.61]))
+    assert rp.replan(path.length - 0.01, 0.0, obs) is None
