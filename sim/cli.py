@@ -29,6 +29,10 @@ def _run_controller_parser() -> argparse.ArgumentParser:
         "--robot", type=Path, default=None, help="robot YAML (default: configs/robot.yaml)"
     )
     p.add_argument("--headless", action="store_true", help="no viewer (the only mode so far)")
+    p.add_argument("--from-group", type=int, default=None,
+                   help="geodesic scenarios: start at the first demo of this group")  # fmt: skip
+    p.add_argument("--to-group", type=int, default=None,
+                   help="geodesic scenarios: end at the first demo of this group")  # fmt: skip
     p.add_argument(
         "--no-distance-constraints",
         action="store_true",
@@ -43,12 +47,15 @@ def run_controller(argv: list[str] | None = None) -> int:
     from controller.robot_config import load_robot_config
     from sim.run_output import write_run
     from sim.run_scenario import run_scenario
-    from sim.scenario import load_scenario
+    from sim.scenario import load_scenario, resolve_scenario_path, with_groups
 
     try:
         if args.seed < 0:
             raise ConfigError(f"--seed: must be a non-negative integer (got {args.seed})")
-        scenario = load_scenario(args.scenario)
+        for flag, v in (("--from-group", args.from_group), ("--to-group", args.to_group)):
+            if v is not None and v < 0:
+                raise ConfigError(f"{flag}: must be a non-negative integer (got {v})")
+        scenario = with_groups(load_scenario(args.scenario), args.from_group, args.to_group)
         cfg = load_robot_config(args.robot)
     except ConfigError as exc:
         print(f"run-controller: error: {exc}", file=sys.stderr)
@@ -56,8 +63,16 @@ def run_controller(argv: list[str] | None = None) -> int:
     out = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     try:
         result = run_scenario(
-            scenario, cfg, args.seed, not args.no_distance_constraints, progress=not args.quiet
+            scenario,
+            cfg,
+            args.seed,
+            not args.no_distance_constraints,
+            progress=not args.quiet,
+            source=str(resolve_scenario_path(args.scenario)),
         )
+    except ConfigError as exc:  # e.g. a skill or a demo group that is not there
+        print(f"run-controller: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except ValueError as exc:  # e.g. an unreachable start pose
         print(f"run-controller: error: {args.scenario}: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -26,6 +26,7 @@ class SkillPlanner:
     dataset: DemoDataset
     start: np.ndarray  # (7,) pose
     goal: np.ndarray
+    ik_seed: np.ndarray | None  # where the skill's demos began their start IK (if recorded)
 
 
 def resolve_pose(ref: PoseRef, ds: DemoDataset, where: str) -> np.ndarray:
@@ -67,4 +68,5 @@ def skill_planner(sc: Scenario, source: str) -> SkillPlanner:
     vae = NumpyVAE(model)
     planner = GeodesicPlanner(vae, LatentGraph(vae), samples=PATH_SAMPLES,
                               mirror=LatentGraph(vae, half=-1))  # fmt: skip
-    return SkillPlanner(planner, ds, start, goal)
+    seed = skill.demos.get("ik_seed") if isinstance(skill.demos, dict) else None
+    return SkillPlanner(planner, ds, start, goal, None if seed is None else np.array(seed, float))

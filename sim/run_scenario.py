@@ -31,13 +31,15 @@ class RunResult:
     log: dict[str, np.ndarray]
 
 
-def solve_start(cfg: RobotConfig, panda: PandaModel, pose: np.ndarray) -> np.ndarray:
-    """Joint configuration of a TCP start pose, by IK from the posture."""
+def solve_start(
+    cfg: RobotConfig, panda: PandaModel, pose: np.ndarray, seed: np.ndarray | None = None
+) -> np.ndarray:
+    """Joint configuration of a TCP start pose, by IK from `seed` (default: the posture)."""
     return solve_ik(
         panda,
         pose[:3],
         quat_to_matrix(pose[3:]),
-        np.array(cfg.impedance.posture),
+        np.array(cfg.impedance.posture) if seed is None else seed,
         np.array(cfg.position_min),
         np.array(cfg.position_max),
     )
@@ -78,7 +80,7 @@ def plan_motion(
     from sim.geodesic_setup import skill_planner
 
     sp = skill_planner(sc, source)
-    q0 = solve_start(cfg, panda, sp.start)
+    q0 = solve_start(cfg, panda, sp.start, sp.ik_seed)  # the start IK of the skill's demos
     start_pose = _tcp_pose(panda, q0)
     if not sc.path.obstacle_metric:
         path = PosePath.from_waypoints(np.array([start_pose, sp.goal]), cfg.timing)

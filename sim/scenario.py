@@ -8,7 +8,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from model.config_io import CONFIG_DIR, StrictModel, load_config
+from model.config_io import CONFIG_DIR, ConfigError, StrictModel, load_config
 from sim.obstacle_motion import ObstacleSpec, ScriptedObstacles
 
 Pos = Annotated[float, Field(gt=0)]
@@ -130,6 +130,21 @@ class Scenario(StrictModel):
         shift = rng.uniform(-self.jitter.time, self.jitter.time, size=k)
         offset = rng.uniform(-self.jitter.position, self.jitter.position, size=(k, 3))
         return ScriptedObstacles(list(self.obstacles), shift, offset)
+
+
+def with_groups(sc: Scenario, from_group: int | None, to_group: int | None) -> Scenario:
+    """`sc` with its geodesic's start and/or goal moved to the first demo of another group
+    (`run-controller --from-group I --to-group J`: pour_free's 9 can-to-cup pairs)."""
+    if from_group is None and to_group is None:
+        return sc
+    if not isinstance(sc.path, GeodesicPath):
+        raise ConfigError(f"{sc.name}: --from-group/--to-group need a geodesic path")
+    path = sc.path
+    if from_group is not None:
+        path = path.model_copy(update={"start": PoseRef(group=from_group, at="start")})
+    if to_group is not None:
+        path = path.model_copy(update={"goal": PoseRef(group=to_group, at="end")})
+    return sc.model_copy(update={"path": path})
 
 
 SCENARIO_DIR = CONFIG_DIR / "scenarios"
