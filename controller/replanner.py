@@ -179,7 +179,7 @@ class Replanner:
         if path is None or path.length - s < st.finish:
             return None
         t0 = time.perf_counter()
-        join = min(s + max(st.min_lead, s_dot * st.lead_time), path.length - st.finish)
+        join = self.join_at(s, s_dot)
         if join <= s:
             return None
         # the shared part: samples of the current path from the command to the join pose
@@ -197,6 +197,12 @@ class Replanner:
         if new is not None:
             self._record(t0)
         return new
+
+    def join_at(self, s: float, s_dot: float) -> float:
+        """Arc length of the current path where a re-plan asked for at (s, s_dot) joins it."""
+        st = self.settings
+        length = self.path.length if self.path is not None else s
+        return min(s + max(st.min_lead, s_dot * st.lead_time), length - st.finish)
 
     @staticmethod
     def _poses(path: PosePath, s: np.ndarray) -> np.ndarray:

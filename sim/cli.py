@@ -29,6 +29,10 @@ def _run_controller_parser() -> argparse.ArgumentParser:
         "--robot", type=Path, default=None, help="robot YAML (default: configs/robot.yaml)"
     )
     p.add_argument("--headless", action="store_true", help="no viewer (the only mode so far)")
+    p.add_argument("--realtime", action="store_true",
+                   help="pace the loop to the wall clock; the planner in its own process")
+    p.add_argument("--pin", action="store_true",
+                   help="with --realtime: the loop on CPU 0, the planner on CPU 1")  # fmt: skip
     p.add_argument("--from-group", type=int, default=None,
                    help="geodesic scenarios: start at the first demo of this group")  # fmt: skip
     p.add_argument("--to-group", type=int, default=None,
@@ -69,6 +73,8 @@ def run_controller(argv: list[str] | None = None) -> int:
             not args.no_distance_constraints,
             progress=not args.quiet,
             source=str(resolve_scenario_path(args.scenario)),
+            realtime=args.realtime,
+            pin=args.pin,
         )
     except ConfigError as exc:  # e.g. a skill or a demo group that is not there
         print(f"run-controller: error: {exc}", file=sys.stderr)

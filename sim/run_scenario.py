@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import os
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -15,6 +16,7 @@ from controller.ik import solve_ik
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat, quat_angle, quat_to_matrix
+from controller.replan_loop import AsyncReplans, LockstepReplans
 from controller.replanner import Replanner, ReplanSettings
 from controller.robot_config import RobotConfig
 from controller.robot_model import PandaModel, build_panda_model
@@ -115,10 +117,16 @@ def run_scenario(
     distance_constraints: bool = True,
     progress: bool = True,
     source: str | None = None,
+    realtime: bool = False,
+    pin: bool = False,
 ) -> RunResult:
-    """Simulate `sc` for its duration with the safety-filtered controller (1 kHz, lock-step:
-    a geodesic is re-planned synchronously every path.replan_period of simulated time while the
-    obstacles move). `source` names the scenario file in error messages."""
+    """Simulate `sc` for its duration with the safety-filtered controller at 1 kHz.
+
+    Lock-step (default): as fast as it computes, a geodesic re-planned synchronously every
+    path.replan_period of simulated time while the obstacles move (deterministic). `realtime`:
+    each step paced to the wall clock and the re-plans from the planner process, which the loop
+    never waits for; `pin` puts the loop on CPU 0 and the planner on CPU 1. `source` names the
+    scenario file in error messages."""
     cfg = _with_speed(cfg, sc)
     panda = build_panda_model(cfg)
     obstacles = sc.scripted_obstacles(seed)
@@ -130,7 +138,14 @@ def run_scenario(
     ctrl.dyn.update(motion.q0, np.zeros(7))
     ctrl.set_path(motion.path)
     goal = motion.goal
-    replanner = motion.replanner
+    replans: LockstepReplans | AsyncReplans | None = None
+    if motion.replanner is not None:
+        if realtime:
+            if pin:
+                os.sched_setaffinity(0, {0})
+            replans = AsyncReplans(motion.replanner, motion.replan_steps, 1 if pin else None)
+        else:
+            replans = LockstepReplans(motion.replanner, motion.replan_steps)
 
     dt = cfg.control_period
     n = round(sc.duration / dt)
@@ -147,7 +162,9 @@ def run_scenario(
         "fallback": np.zeros(n, dtype=bool),
         "step_us": np.zeros(n),
         "obstacle_position": np.zeros((n, k_obs, 3)),
+        "cycle_us": np.zeros(n),  # the whole iteration: re-plan poll, control step, sim step
     }
+    cycle_start = np.zeros(n)
     parts = {p: np.zeros(n) for p in PARTS}
     replaced = sc.replace_path is None
     contacts_now: set[tuple[int, int]] = set()
@@ -161,14 +178,17 @@ def run_scenario(
         )
         for i in range(n):
             t = i * dt
+            if realtime:
+                cycle_start[i] = pace(wall0, t)
+            c0 = time.perf_counter()
             if not replaced and t >= sc.replace_path.at:
                 ctrl.set_path(PosePath.from_waypoints(np.array(sc.replace_path.poses), cfg.timing))
                 goal = np.array(sc.replace_path.poses[-1])
                 replaced = True
             obs = obstacles.state(t)
             robot.set_obstacles(obs)
-            if replanner is not None and i % motion.replan_steps == 0 and i > 0:
-                _replan(ctrl, replanner, obs)
+            if replans is not None and i > 0:
+                replans.step(i, ctrl, obs)
             q, dq = robot.read_joint_state()
             t0 = time.perf_counter()
             info = ctrl.step(q, dq, robot.read_obstacles())
@@ -195,6 +215,7 @@ def run_scenario(
             log["obstacle_position"][i] = obs.position
             for p, v in info.part_us.items():
                 parts[p][i] = v
+            log["cycle_us"][i] = (time.perf_counter() - c0) * 1e6
             if i % 100 == 0:
                 bar.update(100 if i + 100 <= n else n - i)
         bar.close()
@@ -210,37 +231,41 @@ def run_scenario(
     ori_err = float(np.degrees(quat_angle(matrix_to_quat(ctrl.dyn.tcp_rotation), goal[3:])))
     summary = summarise(sc, cfg, seed, log, ctrl, pos_err, ori_err, collisions, contact_steps)
     summary["skill"] = sc.skill
-    if replanner is not None:
-        summary["planner"] = planner_summary(replanner)
+    if replans is not None:
+        summary["planner"] = replans.finish()
+    if realtime:
+        summary["control"].update(realtime_figures(cycle_start, log["cycle_us"], dt))
     summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
     summary["distance_constraints"] = distance_constraints
     return RunResult(summary, log)
 
 
-def _replan(ctrl: CartesianController, replanner: Replanner, obs: ObstacleState) -> None:
-    """Re-plan from ahead of the command if the obstacles moved, and switch to the new path."""
-    cmd = ctrl.timing.last_command
-    if cmd is None or not replanner.obstacles_moved(obs):
-        return
-    new = replanner.replan(cmd.s, cmd.s_dot, obs)
-    if new is not None:
-        ctrl.set_path(new)
+def pace(wall0: float, t: float) -> float:
+    """Wait until wall-clock time wall0 + t (sleep, then spin for the last 0.2 ms); returns the
+    time the cycle starts, relative to wall0."""
+    target = wall0 + t
+    now = time.perf_counter()
+    if target - now > 0.0003:
+        time.sleep(target - now - 0.0002)
+    while (now := time.perf_counter()) < target:
+        pass
+    return now - wall0
 
 
-def planner_summary(replanner: Replanner) -> dict[str, Any]:
-    """summary.json's `planner`: re-plan counts and wall times (the first plan included)."""
-    st = replanner.stats
-    ms = np.array(st.ms) if st.ms else np.zeros(1)
+def realtime_figures(cycle_start: np.ndarray, cycle_us: np.ndarray, dt: float) -> dict[str, Any]:
+    """Deadline figures of a paced run: cycles over one period, the largest gap between the
+    starts of consecutive cycles, and how far behind the clock the loop ever ran."""
+    gaps = np.diff(cycle_start) * 1e3
+    late = (cycle_start - np.arange(len(cycle_start)) * dt) * 1e3
     return {
-        "replans": st.replans,
-        "replan_ms_p50": float(np.percentile(ms, 50)),
-        "replan_ms_p99": float(np.percentile(ms, 99)),
-        "replan_ms_max": float(ms.max()),
-        "late_plans": 0,  # lock-step: every plan is used in the step it was asked for
-        "hard": st.hard,
-        "soft_only": st.soft,
-        "failed": st.failed,
-        "rejected": st.rejected,
+        "mode": "realtime",
+        "cycle_us_p50": float(np.percentile(cycle_us, 50)),
+        "cycle_us_p99": float(np.percentile(cycle_us, 99)),
+        "cycle_us_max": float(cycle_us.max()),
+        "cycle_overruns": int(np.count_nonzero(cycle_us > dt * 1e6)),
+        "cycle_overrun_share": float(np.mean(cycle_us > dt * 1e6)),
+        "max_gap_ms": float(gaps.max()) if len(gaps) else 0.0,
+        "max_behind_ms": float(late.max()),
     }
 
 

@@ -1,0 +1,123 @@
+"""The re-planner in its own process (DESIGN.md section 7): the control loop never waits for it.
+
+The control side sends a request (the id of the path it tracks, the command's arc length and
+speed on it, the obstacles' centres and radii) through a pipe of small arrays and polls for the
+answer between control steps; at most one request is in flight. The planner side joins each new
+geodesic onto the path the request names (controller.replanner), so an answer is usable as long
+as the command has not yet passed the join pose; a later one is counted as late and dropped, and
+the controller keeps tracking the path it has.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import time
+from dataclasses import dataclass
+from multiprocessing.connection import Connection
+
+import numpy as np
+
+from controller.interface import ObstacleState
+from controller.pose_path import PosePath
+from controller.replanner import Replanner
+
+
+@dataclass
+class PlanAnswer:
+    """A new path (or None) for the path `based_on`, joined at arc length `join_s` of it."""
+
+    path_id: int
+    based_on: int
+    join_s: float
+    path: PosePath | None
+    ms: float  # wall time of the plan
+
+
+def _serve(conn: Connection, replanner: Replanner, cpu: int | None) -> None:
+    """The planner process: answer requests until "stop" (or the pipe closes)."""
+    if cpu is not None:
+        os.sched_setaffinity(0, {cpu})
+    paths: dict[int, PosePath] = {0: replanner.path} if replanner.path is not None else {}
+    next_id = 1
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            return
+        if msg[0] == "stop":
+            conn.send(("stats", replanner.stats))
+            return
+        _, based_on, s, s_dot, position, radius = msg
+        t0 = time.perf_counter()
+        replanner.path = paths.get(based_on)
+        join = replanner.join_at(s, s_dot)
+        z = np.zeros_like(position)
+        new = replanner.replan(s, s_dot, ObstacleState(position, z, z.copy(), radius))
+        ms = (time.perf_counter() - t0) * 1e3
+        if new is None:
+            conn.send(PlanAnswer(-1, based_on, join, None, ms))
+            continue
+        paths = {based_on: paths[based_on], next_id: new}  # the tracked one and the new one
+        conn.send(PlanAnswer(next_id, based_on, join, new, ms))
+        next_id += 1
+
+
+class PlannerProcess:
+    """Control-side handle of the planner process (forked with the planner already built)."""
+
+    def __init__(self, replanner: Replanner, cpu: int | None = None) -> None:
+        ctx = mp.get_context("fork")
+        self._conn, child = ctx.Pipe()
+        self._proc = ctx.Process(target=_serve, args=(child, replanner, cpu), daemon=True)
+        self._proc.start()
+        child.close()
+        self.tracking = 0  # id of the path the controller follows (0: the first path)
+        self.in_flight = False
+        self.sent_at = 0.0
+        self.late = 0  # answers that came after the command passed their join pose
+        self.answers: list[PlanAnswer] = []
+
+    def request(self, s: float, s_dot: float, obstacles: ObstacleState) -> None:
+        """Ask for a re-plan from the command at arc length s of the tracked path."""
+        self._conn.send(("plan", self.tracking, s, s_dot, obstacles.position.copy(),
+                         obstacles.radius.copy()))  # fmt: skip
+        self.in_flight = True
+        self.sent_at = time.perf_counter()
+
+    def poll(self, s_now: float) -> PosePath | None:
+        """The new path if an answer has arrived and is still usable (the command at s_now has
+        not passed its join pose), else None. Never blocks."""
+        if not self.in_flight or not self._conn.poll():
+            return None
+        ans: PlanAnswer = self._conn.recv()
+        self.in_flight = False
+        self.answers.append(ans)
+        if ans.path is None or ans.based_on != self.tracking:
+            return None
+        if s_now >= ans.join_s:
+            self.late += 1
+            return None
+        self.tracking = ans.path_id
+        return ans.path
+
+    def close(self) -> object:
+        """Stop the process; returns its ReplanStats (None if it had died)."""
+        stats = None
+        try:
+            while self.in_flight and self._conn.poll(1.0):
+                self._conn.recv()
+                self.in_flight = False
+            self._conn.send(("stop",))
+            if self._conn.poll(2.0):
+                _, stats = self._conn.recv()
+        except (EOFError, OSError, BrokenPipeError):
+            pass
+        self._proc.join(timeout=2.0)
+        if self._proc.is_alive():
+            self._proc.kill()
+        return stats
+
+    @property
+    def alive(self) -> bool:
+        return self._proc.is_alive()

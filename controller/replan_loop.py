@@ -1,0 +1,105 @@
+"""How the control loop gets its re-plans: synchronously every `steps` control steps (lock-step,
+deterministic) or from the planner process (real time, never waiting). Either way a re-plan is
+asked for only while the obstacles move, and a new path is switched in with `set_path`, which
+continues the timing from the current command."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from controller.controller import CartesianController
+from controller.interface import ObstacleState
+from controller.planner_process import PlannerProcess
+from controller.replanner import Replanner, ReplanStats
+
+
+def _percentiles(ms: list[float]) -> dict[str, float]:
+    a = np.array(ms) if ms else np.zeros(1)
+    return {
+        "replan_ms_p50": float(np.percentile(a, 50)),
+        "replan_ms_p99": float(np.percentile(a, 99)),
+        "replan_ms_max": float(a.max()),
+    }
+
+
+def _summary(stats: ReplanStats, late: int, mode: str) -> dict[str, Any]:
+    """summary.json's `planner` (the first plan is counted among the re-plans)."""
+    return {
+        "mode": mode,
+        "replans": stats.replans,
+        **_percentiles(stats.ms),
+        "late_plans": late,
+        "hard": stats.hard,
+        "soft_only": stats.soft,
+        "failed": stats.failed,
+        "rejected": stats.rejected,
+    }
+
+
+class LockstepReplans:
+    """Re-plan in the control loop's own thread every `steps` steps of simulated time."""
+
+    def __init__(self, replanner: Replanner, steps: int) -> None:
+        self.replanner, self.steps = replanner, steps
+
+    def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
+        cmd = ctrl.timing.last_command
+        if i % self.steps or cmd is None or not self.replanner.obstacles_moved(obs):
+            return
+        new = self.replanner.replan(cmd.s, cmd.s_dot, obs)
+        if new is not None:
+            ctrl.set_path(new)
+
+    def finish(self) -> dict[str, Any]:
+        return _summary(self.replanner.stats, 0, "lockstep")
+
+
+class AsyncReplans:
+    """Re-plans from the planner process: poll every step, ask again once the last answer is in
+    and `steps` steps have passed, if the obstacles moved by more than the replanner's `moved`."""
+
+    def __init__(self, replanner: Replanner, steps: int, cpu: int | None = None) -> None:
+        self.steps = steps
+        self.moved = replanner.settings.moved
+        self.first = replanner.stats.ms[:]  # the first plan, made before the process started
+        self.proc = PlannerProcess(replanner, cpu)
+        self._sent: np.ndarray | None = replanner._planned_at
+        self._last_request = -steps
+        self.wall_ms: list[float] = []  # request to answer, as the control side saw it
+
+    def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
+        cmd = ctrl.timing.last_command
+        if cmd is None:
+            return
+        proc = self.proc
+        was = proc.in_flight
+        new = proc.poll(cmd.s)
+        if was and not proc.in_flight:
+            self.wall_ms.append((time.perf_counter() - proc.sent_at) * 1e3)
+        if new is not None:
+            ctrl.set_path(new)
+        if proc.in_flight or i - self._last_request < self.steps or not self._moved(obs):
+            return
+        proc.request(cmd.s, cmd.s_dot, obs)
+        self._sent = obs.position.copy()
+        self._last_request = i
+
+    def _moved(self, obs: ObstacleState) -> bool:
+        last = self._sent
+        if last is None or last.shape != obs.position.shape:
+            return True
+        return bool(np.any(np.linalg.norm(obs.position - last, axis=1) > self.moved))
+
+    def finish(self) -> dict[str, Any]:
+        stats = self.proc.close()
+        if not isinstance(stats, ReplanStats):  # the process died: what the control side saw
+            stats = ReplanStats(replans=len(self.wall_ms), ms=self.wall_ms)
+        else:
+            stats.ms = self.first + stats.ms
+        out = _summary(stats, self.proc.late, "realtime")
+        out.update({f"answer_{k}": v for k, v in _percentiles(self.wall_ms).items()})
+        out["answers"] = len(self.wall_ms)
+        return out
