@@ -4,15 +4,16 @@ Start and goal poses are encoded (encoder mean). The search enters the graph fro
 code along straight segments to the 3 x 3 nodes around it and leaves it the same way to either
 of the goal's two codes (one per sign of its quaternion), so one search keeps the shorter
 geodesic. The node path is then shortcut (runs of nodes replaced by a straight latent segment
-where that is no longer, which removes the grid's zig-zag) and smoothed by a monotone cubic
-through the remaining points, parametrised by cumulative Riemannian length, sampled and decoded
-into positions and unit quaternions (w first). Run time uses numpy, scipy and compiled code only.
+where that is no longer, which removes the grid's zig-zag; the candidates are screened on the
+graph's interpolated decodings, and only decoded lengths decide) and smoothed by a monotone
+cubic through the remaining points, parametrised by cumulative Riemannian length, sampled and
+decoded into positions and unit quaternions (w first). Run time uses numpy, scipy and compiled
+code only.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,6 +27,9 @@ from planner.numpy_vae import Decoded, NumpyVAE
 
 # the shortcut's candidate runs, in nodes (planner.geodesic.GeodesicPlanner._shortcut)
 RUNS = (2, 4, 8, 16)
+# a shortcut counts as no longer than the path through its points up to this factor: equal up
+# to rounding, as along a grid line, where the straight segment's samples are the path's nodes
+NO_LONGER = 1.0 + 1e-9
 
 
 class PlanningError(ValueError):
@@ -82,11 +86,12 @@ class GeodesicPlanner:
         poses = [self._check_pose(p, name) for p, name in
                  [(start, "start"), *((v, f"via {i}") for i, v in enumerate(via)),
                   (goal, "goal")]]  # fmt: skip
-        notes = [w for p, name in poses for w in self._off_manifold(p, name)]
+        codes = self._codes([p for p, _ in poses])
+        notes = self._off_manifold(poses, codes[:, 0])
         best = None
         for g in self.graphs:  # search in each half-plane's graph, keep the shorter
             self._g = g
-            found = self._search_legs(poses)
+            found = self._search_legs(poses, codes, np.inf if best is None else best[1][1])
             if best is None or found[1] < best[1][1]:
                 best = (g, found)
         self._g, (legs, graph_length, sign, unreachable) = best
@@ -100,21 +105,26 @@ class GeodesicPlanner:
         seg = np.concatenate([s for _, s in smoothed])
         return self._smooth(points, seg, graph_length, sign, tuple(notes))
 
-    def _search_legs(self, poses) -> tuple:
+    def _codes(self, poses: list[np.ndarray]) -> np.ndarray:
+        """(N, 2, d): the encoder means of each pose (x, q) and of (x, -q), in one call."""
+        P, n = self.vae.position_dim, len(poses)
+        x = np.stack([p[:P] for p in poses] * 2)
+        q = np.stack([p[P:] for p in poses] + [-p[P:] for p in poses])
+        return self.vae.encode(x, q).reshape(2, n, -1).transpose(1, 0, 2)
+
+    def _search_legs(self, poses, codes: np.ndarray, bound: float) -> tuple:
         """([(z0, node path, z1) per leg], total length, goal sign, None) on the active graph,
-        or (legs so far, inf, sign, the name of the first pose it cannot reach)."""
-        P = self.vae.position_dim
-        z0 = self.code(poses[0][0][:P], poses[0][0][P:])
+        or (legs so far, inf, sign, the name of the first pose it cannot reach in a total
+        shorter than `bound`, inf for any); codes: the poses' two codes each (._codes)."""
+        z0 = codes[0, 0] if self._g.half * codes[0, 0, 0] >= 0 else codes[0, 1]  # as .code
         legs, total, sign = [], 0.0, 1
-        for pose, name in poses[1:]:
-            x, q = pose[:P], pose[P:]
-            codes = self.vae.encode(np.stack([x, x]), np.stack([q, -q]))
-            path, length, reached = self._search(z0, codes)
+        for (_, name), goals in zip(poses[1:], codes[1:], strict=True):
+            path, length, reached = self._search(z0, goals, bound - total)
             if not np.isfinite(length):
                 return legs, np.inf, sign, name
             sign = 1 if reached == 0 else -1
-            legs.append((z0, path, codes[reached]))
-            z0 = codes[reached]
+            legs.append((z0, path, goals[reached]))
+            z0 = goals[reached]
             total += length
         return legs, total, sign, None
 
@@ -124,18 +134,21 @@ class GeodesicPlanner:
         z = self.vae.encode(x, q)[0]
         return z if self._g.half * z[0] >= 0 else self.vae.encode(x, -np.asarray(q))[0]
 
-    def _search(self, z0: np.ndarray, goals: np.ndarray) -> tuple[np.ndarray, float, int]:
+    def _search(
+        self, z0: np.ndarray, goals: np.ndarray, bound: float
+    ) -> tuple[np.ndarray, float, int]:
         """(node path, length, index of the goal reached): the shortest way from latent point z0
         into the graph (by the straight segments to the nodes around it), through it, and out
         to the nearer of `goals` (the goal's two codes, one per sign: one search finds the
-        shorter)."""
+        shorter); an empty path and inf if there is none shorter than `bound`."""
         g = self._g
         links = self._links(np.vstack([z0, goals]))
         sources, source_cost = links[0]
         targets = np.concatenate([n for n, _ in links[1:]])
         target_cost = np.concatenate([c for _, c in links[1:]])
-        path, length, exit_k = astar(g.indptr, g.indices, g.weights, g.nodes, g.rho,
-                                     sources, source_cost, targets, target_cost)  # fmt: skip
+        groups = np.repeat(np.arange(len(goals)), [len(n) for n, _ in links[1:]])
+        path, length, exit_k = astar(g.indptr, g.indices, g.weights, g.landmarks, sources,
+                                     source_cost, targets, target_cost, groups, bound)  # fmt: skip
         reached = 0 if exit_k < len(links[1][0]) else 1
         return path, length, reached
 
@@ -145,21 +158,15 @@ class GeodesicPlanner:
         segment enters a hard obstacle's keep-out). One decoder call for all."""
         g = self._g
         blocks = [g.block_around(z) for z in codes]
-        mids = np.concatenate([0.5 * (z + g.nodes[b]) for z, b in zip(codes, blocks, strict=True)])
-        d = self.vae.decode(np.vstack([codes, mids]))
-        out, row = [], len(codes)
-        for c, b in enumerate(blocks):
-            mid = d.take(slice(row, row + len(b)))
-            row += len(b)
-            node = g.decoded.take(b)
-            here = d.take(np.full(len(b), c))
-            cost = pair_lengths(here, mid, g.spheres) + pair_lengths(mid, node, g.spheres)
-            if g.keep_out is not None:
-                cost[
-                    g.inside_keep_out(mid.mu, CUT_FACTOR) | g.inside_keep_out(here.mu, CUT_FACTOR)
-                ] = np.inf
-            out.append((b, cost))
-        return out
+        sizes = [len(b) for b in blocks]
+        nodes, owner = np.concatenate(blocks), np.repeat(np.arange(len(codes)), sizes)
+        d = self.vae.decode(np.vstack([codes, 0.5 * (codes[owner] + g.nodes[nodes])]))
+        here, mid, node = d.take(owner), d.take(slice(len(codes), None)), g.decoded.take(nodes)
+        cost = pair_lengths(here, mid, g.spheres) + pair_lengths(mid, node, g.spheres)
+        if g.keep_out is not None:
+            blocked = g.inside_keep_out(mid.mu, CUT_FACTOR) | g.inside_keep_out(here.mu, CUT_FACTOR)
+            cost[blocked] = np.inf
+        return list(zip(blocks, np.split(cost, np.cumsum(sizes)[:-1]), strict=True))
 
     def _shortcut(
         self, z0: np.ndarray, path: np.ndarray, z1: np.ndarray
@@ -167,40 +174,50 @@ class GeodesicPlanner:
         """(latent points, lengths of the segments between them): z0, the node path and z1 with
         runs of points dropped where the straight latent segment past them is no longer than the
         path through them, so that the grid's zig-zag goes and the curve through what is left
-        stays in the valleys. Greedy: from each kept point the candidates RUNS points on (or the
-        end, if nearer) are tried in one decoder call and the farthest good one is taken."""
+        stays in the valleys. Greedy: from each kept point the farthest of the candidates RUNS
+        points on (or the end, if nearer) that is no longer is taken. Every candidate is first
+        screened on the interpolated decodings (LatentGraph.interpolate, no decoder call); the
+        decoder then checks the candidates the greedy would take, in one call per round, until
+        every step it takes is decoded and no longer (or a step to the next point)."""
         g = self._g
         points = np.vstack([z0, g.nodes[path], z1])
         ends = self.vae.decode(np.stack([z0, z1]))
         dec = Decoded.stack([ends.take([0]), g.decoded.take(path), ends.take([1])])
         step = segment_lengths(dec, g.spheres)
         cum = np.r_[0.0, np.cumsum(step)]
-        n = len(points)
-        kept, lengths, i = [0], [], 0
-        while i < n - 1:
-            cands = [j for j in sorted({min(i + r, n - 1) for r in RUNS}) if j > i + 1]
-            best, best_len = i + 1, float(step[i])
-            if cands:
-                straight = self._straight_lengths(points[i], points[cands])
-                for j, length in zip(cands, straight, strict=True):
-                    if length <= cum[j] - cum[i]:
-                        best, best_len = j, float(length)
-            kept.append(best)
-            lengths.append(best_len)
-            i = best
-        return points[kept], np.array(lengths)
+        cand = _candidates(len(points))
+        i, r = np.nonzero(cand >= 0)
+        limit = np.zeros(cand.shape)  # NO_LONGER x the path's length through the candidate
+        limit[i, r] = NO_LONGER * (cum[cand[i, r]] - cum[i])
+        ok = cand >= 0
+        ok[i, r] = (
+            self._straight_lengths(points[i], points[cand[i, r]], g.interpolate) <= limit[i, r]
+        )
+        length = np.full(cand.shape, np.nan)  # decoded lengths, where taken
+        while True:
+            chain, far = _greedy(cand, ok)
+            i = chain[far[chain] >= 0]
+            i = i[np.isnan(length[i, far[i]])]
+            if not len(i):
+                break
+            r = far[i]
+            length[i, r] = self._straight_lengths(points[i], points[cand[i, r]], self.vae.decode)
+            ok[i, r] = length[i, r] <= limit[i, r]
+        r = far[chain]
+        kept = np.r_[0, np.where(r >= 0, cand[chain, r], chain + 1)]
+        return points[kept], np.where(r >= 0, length[chain, r], step[chain])
 
-    def _straight_lengths(self, a: np.ndarray, bs: np.ndarray) -> np.ndarray:
-        """Riemannian lengths of the straight latent segments from a to each of bs, sampled at
-        about the grid's spacing, in one decoder call (inf where one enters a hard obstacle's
-        keep-out)."""
+    def _straight_lengths(
+        self, a: np.ndarray, b: np.ndarray, decode: Callable[[np.ndarray], Decoded]
+    ) -> np.ndarray:
+        """Riemannian lengths of the straight latent segments from each of a to the same row of
+        b, sampled at about the grid's spacing and decoded by `decode` in one call (inf where
+        one enters a hard obstacle's keep-out)."""
         g = self._g
-        counts = np.maximum(2, np.ceil(np.linalg.norm(bs - a, axis=1) / g.spacing).astype(int) + 1)
+        counts = np.maximum(2, np.ceil(np.linalg.norm(b - a, axis=1) / g.spacing).astype(int) + 1)
         starts = np.r_[0, np.cumsum(counts)[:-1]]
-        run = np.repeat(np.arange(len(bs)), counts)
-        frac = (np.arange(counts.sum()) - starts[run]) / (counts[run] - 1)
-        z = a + frac[:, None] * (bs[run] - a)
-        d = self.vae.decode(z)
+        frac = (np.arange(counts.sum()) - np.repeat(starts, counts)) / np.repeat(counts - 1, counts)
+        d = decode(np.repeat(a, counts, axis=0) + frac[:, None] * np.repeat(b - a, counts, axis=0))
         seg = segment_lengths(d, g.spheres)
         out = np.add.reduceat(seg, starts)  # each run's sum; the joints between runs excluded:
         joints = np.cumsum(counts)[:-1] - 1
@@ -259,20 +276,43 @@ class GeodesicPlanner:
         p[P:] /= n
         return p, name
 
-    def _off_manifold(self, pose: np.ndarray, name: str) -> list[str]:
-        """A warning if the pose's reconstruction through the model is poor."""
+    def _off_manifold(self, poses, codes: np.ndarray) -> list[str]:
+        """A warning for each pose whose reconstruction through the model (from its code, the
+        encoder mean, one decoder call for all) is poor."""
         P = self.vae.position_dim
-        x, q = pose[:P], pose[P:]
-        d = self.vae.decode(self.vae.encode(x, q))
-        err_m = float(np.linalg.norm(d.mu[0] - x))
-        c = min(1.0, abs(float(d.m[0] @ q)))
-        err_deg = math.degrees((2.0 if len(q) == 4 else 1.0) * math.acos(c))
-        if err_m > self.off_manifold_m or err_deg > self.off_manifold_deg:
-            return [
-                f"{name}: off the learned manifold (reconstruction error {1e3 * err_m:.0f} mm, "
-                f"{err_deg:.1f} deg); the geodesic starts from its nearest learned pose"
-            ]
-        return []
+        x, q = np.stack([p[:P] for p, _ in poses]), np.stack([p[P:] for p, _ in poses])
+        d = self.vae.decode(codes)
+        err_m = np.linalg.norm(d.mu - x, axis=1)
+        c = np.minimum(1.0, np.abs(np.sum(d.m * q, axis=1)))
+        err_deg = np.degrees((2.0 if q.shape[1] == 4 else 1.0) * np.arccos(c))
+        return [
+            f"{name}: off the learned manifold (reconstruction error {1e3 * e_m:.0f} mm, "
+            f"{e_deg:.1f} deg); the geodesic starts from its nearest learned pose"
+            for (_, name), e_m, e_deg in zip(poses, err_m, err_deg, strict=True)
+            if e_m > self.off_manifold_m or e_deg > self.off_manifold_deg
+        ]
+
+
+def _candidates(n: int) -> np.ndarray:
+    """(n - 1, len(RUNS)) the shortcut candidates from each of n points i: the point RUNS on,
+    or the last one if nearer; -1 where that is not past i + 1 or repeats a shorter run's."""
+    i = np.arange(n - 1)[:, None]
+    j = np.minimum(i + np.array(RUNS), n - 1)
+    repeat = np.c_[np.zeros((n - 1, 1), dtype=bool), j[:, 1:] == j[:, :-1]]
+    return np.where((j > i + 1) & ~repeat, j, -1)
+
+
+def _greedy(cand: np.ndarray, ok: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the points the greedy shortcut steps from, starting at 0; for every point the column
+    of its farthest candidate still `ok`, -1 if none is: then it steps to the next point)."""
+    n, R = cand.shape
+    far = np.where(ok.any(axis=1), R - 1 - np.argmax(ok[:, ::-1], axis=1), -1)
+    nxt = np.where(far >= 0, cand[np.arange(n), far], np.arange(1, n + 1)).tolist()
+    chain, i = [], 0
+    while i < n:
+        chain.append(i)
+        i = nxt[i]
+    return np.array(chain), far
 
 
 def _interpolations(t: np.ndarray, points: np.ndarray, u: np.ndarray):

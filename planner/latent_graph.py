@@ -5,15 +5,17 @@ training data) in one half-plane (half = +1: z1 > 0, -1: z1 < 0) plus a margin, 
 encoder puts q and -q of every pose in the two half-planes (model.vae), and either code is the
 same pose, so a graph need only span one: spanning both would halve the grid's resolution. The
 two halves decode differently, though, so GeodesicPlanner can search a graph of each. Every node
-and every edge midpoint is decoded once, at build time. An edge's weight is its length in the
-embedding, split in a position part and an orientation part so that obstacles rescale only the
-first:
+and every edge midpoint is decoded once, at build time, and so is a grid FINE times as dense,
+which LatentGraph.interpolate interpolates (the shortcut's screen, planner.geodesic), and the
+obstacle-free distances from a few landmark nodes are kept for the search's heuristic
+(planner.graph_search). An edge's weight is its length in the embedding, split in a position
+part and an orientation part so that obstacles rescale only the first:
 
     pos = |d mu|^2 + |d sigma|^2,   ori = |d m|^2 + |d s|^2,   w = sqrt(a(mu_mid) pos + ori),
 
 with a the ambient factor of the obstacles (planner.ambient) at the decoded edge midpoint. The
 obstacle-free weights are kept; setting obstacles recomputes only the edges whose midpoints lie
-within an obstacle's influence radius (one compiled pass over the midpoints, planner.reweight),
+within an obstacle's influence radius (compiled passes over the midpoints, planner.reweight),
 and resets the edges the previous obstacles had changed, so removing every obstacle restores the
 weights bit for bit.
 """
@@ -24,10 +26,12 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
-from planner.ambient import Sphere
-from planner.curve_length import embedding_parts
+from planner.ambient import Sphere, sphere_arrays
+from planner.curve_length import embedding_parts, pair_lengths
+from planner.graph_search import landmark_distances
 from planner.numpy_vae import Decoded, NumpyVAE
 from planner.reweight import reweight_edges
 
@@ -35,14 +39,22 @@ OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))  # each undirected 8-neighbour edge 
 # hard mode cuts at radius + CUT_FACTOR x clearance: the decoded curve between two kept nodes
 # comes up to ~5 mm closer than they do (measured on the grasp graph, 1-2 cm node spacing)
 CUT_FACTOR = 2.0
+LANDMARKS = 8  # of the A* heuristic (planner.graph_search)
+FINE = 2  # the interpolation grid (LatentGraph.interpolate): this many steps per node spacing
+DECODE_CHUNK = 4096  # decoder batch while building it (the RBF distances: B x 500 values)
 
 
 class LatentGraph:
     """Nodes, edges, weights (CSR, both directions) and the obstacle re-weighting."""
 
-    def __init__(self, vae: NumpyVAE, size: int = 100, margin: float = 0.1, half: int = 1) -> None:
+    def __init__(
+        self, vae: NumpyVAE, size: int = 100, margin: float = 0.1, half: int = 1,
+        fine: int = FINE,
+    ) -> None:  # fmt: skip
         if size < 2:
             raise ValueError(f"grid size must be at least 2 (got {size})")
+        if fine < 1:
+            raise ValueError(f"fine must be at least 1 (got {fine})")
         t0 = time.perf_counter()
         self.vae, self.size = vae, int(size)
         self.half = 1 if half >= 0 else -1
@@ -56,22 +68,43 @@ class LatentGraph:
         self.nodes = np.stack([g0.ravel(), g1.ravel()], axis=1)
         self.spacing = float(np.min((self.hi - self.lo) / (self.size - 1)))  # grid step
         self.decoded: Decoded = vae.decode(self.nodes)
+        self._build_field(int(fine))
+        d = self.decoded
         self.edges = _grid_edges(self.size)
         a, b = self.edges[:, 0], self.edges[:, 1]
-        d = self.decoded
         self.pos_part, self.ori_part = embedding_parts(d.take(a), d.take(b))
         self.midpoints = vae.decode_position(0.5 * (self.nodes[a] + self.nodes[b]))
-        self.base_weights = np.sqrt(self.pos_part + self.ori_part)
+        # sqrt(pos + ori), by the kernel the queries use: loaded (or compiled) now, not then
+        self.base_weights = pair_lengths(d.take(a), d.take(b))
         self._build_csr()
         self._node_tree = cKDTree(d.mu)
         self._changed = np.zeros(len(self.edges), dtype=bool)  # weight differs from the base one
+        self._mid_t = np.ascontiguousarray(self.midpoints.T)  # (P, E), for planner.reweight
+        self._scratch = (np.empty((0, len(self.edges))), np.empty((0, len(self.edges)), dtype=bool))
         self._cut: np.ndarray | None = None  # edges cut by the hard mode (weight inf)
         self.spheres: tuple[Sphere, ...] = ()
         self.keep_out: float | None = None  # hard mode: the clearance kept beyond each radius
-        latent_len = np.linalg.norm(self.nodes[b] - self.nodes[a], axis=1)
-        self.rho = float((self.base_weights / latent_len).min())  # admissible A* factor
+        # obstacles only lengthen edges: obstacle-free distances bound the search from below
+        self.landmarks = landmark_distances(self.indptr, self.indices, self.weights, LANDMARKS)
         self.set_obstacles(())  # loads (or compiles) the re-weighting kernel now
+        self.interpolate(self.nodes[:1])  # and the interpolation's
         self.build_time_s = time.perf_counter() - t0
+
+    def _build_field(self, fine: int) -> None:
+        """The decodings on a grid `fine` times as dense as the nodes' (the nodes' own reused),
+        stacked (mu, sigma, m, s) per point, for LatentGraph.interpolate."""
+        m = fine * (self.size - 1) + 1
+        axes = [np.linspace(self.lo[k], self.hi[k], m) for k in range(2)]
+        g0, g1 = np.meshgrid(*axes, indexing="ij")
+        z = np.stack([g0.ravel(), g1.ravel()], axis=1)
+        at_node = (np.arange(m) % fine == 0)[:, None] & (np.arange(m) % fine == 0)[None]
+        self._field = np.empty((m * m, 2 * self.vae.position_dim + self.vae.orientation_dim + 1))
+        self._field[at_node.ravel()] = _stacked(self.decoded)
+        rest = np.flatnonzero(~at_node.ravel())
+        for k in range(0, len(rest), DECODE_CHUNK):
+            rows = rest[k : k + DECODE_CHUNK]
+            self._field[rows] = _stacked(self.vae.decode(z[rows]))
+        self._fine_size = m
 
     def _build_csr(self) -> None:
         n, E = len(self.nodes), len(self.edges)
@@ -104,18 +137,18 @@ class LatentGraph:
                     f"obstacle centre has {len(sp.centre)} values, the model's positions "
                     f"{self.vae.position_dim}"
                 )
-        P = self.vae.position_dim
-        centres = np.array([sp.centre for sp in spheres], dtype=float).reshape(-1, P)
-        radii = np.array([sp.radius for sp in spheres], dtype=float)
-        eta = np.array([sp.eta for sp in spheres], dtype=float)
+        centres, scale, eta = sphere_arrays(tuple(spheres), self.vae.position_dim)
         reach2 = np.array([sp.influence_radius() ** 2 for sp in spheres], dtype=float)
         if self._cut is not None:  # the previous call's hard cuts: restore those edges first
             self.weights[self.slots[self._cut]] = self.base_weights[self._cut, None]
             self._changed[self._cut] = False
             self._cut = None
+        if len(spheres) > len(self._scratch[0]):  # kept: fresh (K, E) arrays cost page faults
+            self._scratch = (np.empty((len(spheres), len(self.edges))),
+                             np.empty((len(spheres), len(self.edges)), dtype=bool))  # fmt: skip
         written = reweight_edges(
-            self.midpoints, self.pos_part, self.ori_part, self.base_weights, self.slots,
-            self.weights, centres, radii, eta, reach2, self._changed,
+            self._mid_t, self.pos_part, self.ori_part, self.base_weights, self.slots,
+            self.weights, centres, scale, eta, reach2, self._changed, self._scratch,
         )  # fmt: skip
         if hard and spheres:
             inside = np.zeros(len(self.nodes), dtype=bool)
@@ -155,11 +188,42 @@ class LatentGraph:
         j = np.arange(max(j0 - 1, 0), min(j0 + 2, self.size))
         return (i[:, None] * self.size + j[None]).ravel().astype(np.int64)
 
+    def interpolate(self, z: np.ndarray) -> Decoded:
+        """Bilinear interpolation of the decodings on the fine grid (LatentGraph's `fine`) at
+        latent points z (B, 2), clamped into the box: a cheap stand-in for the decoder."""
+        m = self._fine_size
+        u = (np.asarray(z, dtype=float) - self.lo) * ((m - 1) / (self.hi - self.lo))
+        v = _bilinear(self._field, m, np.clip(u, 0.0, m - 1.0))
+        P, Q = self.vae.position_dim, self.vae.orientation_dim
+        return Decoded(*(np.ascontiguousarray(v[:, k]) for k in (
+            slice(0, P), slice(P, 2 * P), slice(2 * P, 2 * P + Q), -1)))  # fmt: skip
+
     def nearest_node(self, z: np.ndarray) -> int:
         """Index of the grid node nearest to latent point z (clipped into the box)."""
         step = (self.hi - self.lo) / (self.size - 1)
         ij = np.clip(np.rint((np.asarray(z, dtype=float) - self.lo) / step), 0, self.size - 1)
         return int(ij[0]) * self.size + int(ij[1])
+
+
+@njit(cache=True)
+def _bilinear(field, m, u):
+    """(B, C) the bilinear interpolation of field (m * m, C), the values on an m x m grid (row
+    i * m + j), at grid coordinates u (B, 2) in [0, m - 1]."""
+    out = np.empty((len(u), field.shape[1]))
+    for b in range(len(u)):
+        i, j = min(int(u[b, 0]), m - 2), min(int(u[b, 1]), m - 2)
+        ti, tj = u[b, 0] - i, u[b, 1] - j
+        k = i * m + j
+        for c in range(field.shape[1]):
+            low = field[k, c] + tj * (field[k + 1, c] - field[k, c])
+            high = field[k + m, c] + tj * (field[k + m + 1, c] - field[k + m, c])
+            out[b, c] = low + ti * (high - low)
+    return out
+
+
+def _stacked(d: Decoded) -> np.ndarray:
+    """(B, 2P + Q + 1) the decoder outputs side by side: mu, sigma, m, s."""
+    return np.hstack([d.mu, d.sigma, d.m, d.s[:, None]])
 
 
 def _grid_edges(size: int) -> np.ndarray:

@@ -26,10 +26,13 @@ def _layers(mlp: torch.nn.Sequential) -> list[tuple[np.ndarray, np.ndarray]]:
 
 
 def _mlp(layers: list[tuple[np.ndarray, np.ndarray]], h: np.ndarray) -> np.ndarray:
+    """tanh MLP; one new array per layer (the rest in place: large temporaries cost page
+    faults)."""
     for i, (w, b) in enumerate(layers):
-        h = h @ w + b
+        h = h @ w
+        h += b
         if i < len(layers) - 1:
-            h = np.tanh(h)
+            np.tanh(h, out=h)
     return h
 
 
@@ -78,12 +81,15 @@ class NumpyVAE:
         )
         self.kappa_w = float(model.kappa_scale) * np.logaddexp(0.0, as_np(model.kappa_raw))
         self.eps_precision, self.eps_kappa = model.eps_precision, model.eps_kappa
-        # 16 for pour and toy_jc (one exp per feature, measured 6.2 ms instead of 8.0 ms of
-        # decoding a pour replan); 36 for grasp, which takes the two-exp path
+        # 16 for toy_jc (one exp per feature: 6.2 ms instead of 8.0 ms of decoding a replan on
+        # an earlier pour model with the same ratio); 36 for grasp and pour: the two-exp path
         ratio = (self.wide_bandwidth / self.bandwidth) ** 2
         k = round(float(np.log2(ratio))) if ratio >= 1 else -1
         self._squarings = k if k >= 0 and abs(ratio - 2.0**k) < 1e-9 * ratio else -1
-        self._centres_sq = (self.centres**2).sum(1)
+        # -|z - c|^2 / H^2 = [z, 1, |z|^2] @ [2 c / H^2; -|c|^2 / H^2; -1 / H^2]: (d + 2, K)
+        H2 = self.wide_bandwidth**2
+        self._centres_t = np.vstack([2.0 * self.centres.T, -(self.centres**2).sum(1), -np.ones(
+            len(self.centres))]) / H2  # fmt: skip
         self._rbf_w = np.vstack([self.precision_w, self.kappa_w[None]]).T.copy()  # (K, P + 1)
 
     def encode(self, x: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -99,19 +105,26 @@ class NumpyVAE:
         """(1/sqrt(W phi + eps) (B, P) normalised, W' phi + eps' (B,)) at latent points z (B, d).
         Only the wide kernel's exp is taken when H^2 / h^2 = 2^k (the narrow one is the wide one
         squared k times), and the narrow one is clamped at 1e-304 first: subnormal numbers make
-        the arithmetic several times slower and add nothing next to the wide term."""
-        d2 = (z**2).sum(1)[:, None] + self._centres_sq[None] - 2.0 * (z @ self.centres.T)
-        np.maximum(d2, 0.0, out=d2)
+        the arithmetic several times slower and add nothing next to the wide term. The (B, K)
+        values are worked on in place, one array instead of seven (large temporaries cost page
+        faults: 200 points on the pour model decode in 0.65 ms instead of 1.7 ms); the scaled
+        squared distances come from one product, at worst a rounding error below 0 (harmless)."""
+        H2 = self.wide_bandwidth**2
+        za = np.empty((len(z), z.shape[1] + 2))  # [z, 1, |z|^2]
+        za[:, :-2], za[:, -2], za[:, -1] = z, 1.0, (z**2).sum(1)
+        e = za @ self._centres_t  # -|z - c_k|^2 / H^2
         if self._squarings >= 0:
-            wide = np.exp(d2 * (-1.0 / self.wide_bandwidth**2))
-            phi = np.maximum(wide, 1e-304 ** (0.5**self._squarings))
+            np.exp(e, out=e)
+            wide = e @ self._rbf_w
+            phi = np.maximum(e, 1e-304 ** (0.5**self._squarings), out=e)
             for _ in range(self._squarings):
                 phi *= phi
         else:
-            wide = np.exp(-d2 / self.wide_bandwidth**2)
-            phi = np.exp(np.maximum(-d2 / self.bandwidth**2, -700.0))
-        phi += self.wide_weight * wide
+            wide = np.exp(e) @ self._rbf_w
+            e *= H2 / self.bandwidth**2
+            phi = np.exp(np.maximum(e, -700.0, out=e), out=e)
         out = phi @ self._rbf_w
+        out += self.wide_weight * wide
         P = self.position_dim
         return 1.0 / np.sqrt(out[:, :P] + self.eps_precision), out[:, P] + self.eps_kappa
 

@@ -85,18 +85,39 @@ def test_edge_weights_are_metric_lengths(pour_graph, pour_model):
     assert np.median(rel) < 1e-3 and np.percentile(rel, 90) < 1e-2
 
 
-def test_search_finds_dijkstras_length(pour_graph):
+@pytest.mark.parametrize("obstacles", [0, 3])
+def test_search_finds_dijkstras_length(pour_graph, obstacles):
+    """Also with obstacles: the landmarks' bound comes from the obstacle-free weights."""
     g = pour_graph
-    A = _csr(g)
     rng = np.random.default_rng(1)
-    for _ in range(10):
-        s, t = rng.choice(len(g.nodes), 2, replace=False)
-        path, length = node_to_nodes(g, s, [t])
-        ref = dijkstra(A, indices=s)[t]
-        assert np.isclose(length, ref, rtol=1e-12), (length, ref)
-        assert path[0] == s and path[-1] == t
-        steps = [A[u, v] for u, v in itertools.pairwise(path)]
-        assert all(w > 0 for w in steps) and np.isclose(sum(steps), length, rtol=1e-12)
+    g.set_obstacles([Sphere(tuple(g.midpoints[k]), 0.05, 20.0)
+                     for k in rng.choice(len(g.edges), obstacles)])  # fmt: skip
+    A = _csr(g)
+    try:
+        for _ in range(10):
+            s, t = rng.choice(len(g.nodes), 2, replace=False)
+            path, length = node_to_nodes(g, s, [t])
+            ref = dijkstra(A, indices=s)[t]
+            assert np.isclose(length, ref, rtol=1e-12), (length, ref)
+            assert path[0] == s and path[-1] == t
+            steps = [A[u, v] for u, v in itertools.pairwise(path)]
+            assert all(w > 0 for w in steps) and np.isclose(sum(steps), length, rtol=1e-12)
+    finally:
+        g.set_obstacles([])
+
+
+def test_interpolation_is_exact_on_the_grid_and_close_between(pour_graph):
+    """LatentGraph.interpolate, the shortcut's screen: the node decodings at the nodes; between
+    them within a few millimetres of the decoder."""
+    g = pour_graph
+    inner = np.flatnonzero((np.arange(len(g.nodes)) % g.size < g.size - 1)
+                           & (np.arange(len(g.nodes)) < g.size * (g.size - 1)))  # fmt: skip
+    k = np.random.default_rng(3).choice(inner, 50, replace=False)
+    at = g.interpolate(g.nodes[k])
+    for field in ("mu", "sigma", "m", "s"):
+        np.testing.assert_allclose(getattr(at, field), getattr(g.decoded, field)[k], atol=1e-12)
+    z = g.nodes[k] + 0.37 * g.spacing
+    assert np.abs(g.interpolate(z).mu - g.vae.decode(z).mu).max() < 5e-3
 
 
 def test_two_goals_stop_at_the_nearer(pour_graph):
