@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.geoskill-installed
 
-.PHONY: run test setup bench clean
+.PHONY: run test setup bench clean gl
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -16,7 +16,16 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-run: $(STAMP)
+# headless rendering for run-controller's video.mp4 (DESIGN.md section 6); without them the run
+# says why there is no video and goes on
+GL_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri
+
+gl:
+	@dpkg -s $(GL_PACKAGES) >/dev/null 2>&1 || \
+	  (apt-get update -qq && apt-get install -y -qq $(GL_PACKAGES) >/dev/null 2>&1) || \
+	  echo "make: could not install $(GL_PACKAGES): the run will have no video"
+
+run: $(STAMP) gl
 	$(BIN)/run-controller
 
 test: $(STAMP)

@@ -32,6 +32,7 @@ class PlanAnswer:
     join_s: float
     path: PosePath | None
     ms: float  # wall time of the plan
+    latent: np.ndarray | None = None  # (N, 2) the geodesic's latent curve
 
 
 def _serve(conn: Connection, replanner: Replanner, cpu: int | None) -> None:
@@ -59,7 +60,8 @@ def _serve(conn: Connection, replanner: Replanner, cpu: int | None) -> None:
             conn.send(PlanAnswer(-1, based_on, join, None, ms))
             continue
         paths = {based_on: paths[based_on], next_id: new}  # the tracked one and the new one
-        conn.send(PlanAnswer(next_id, based_on, join, new, ms))
+        latent = replanner.geodesic.latent if replanner.geodesic is not None else None
+        conn.send(PlanAnswer(next_id, based_on, join, new, ms, latent))
         next_id += 1
 
 
@@ -76,6 +78,7 @@ class PlannerProcess:
         self.in_flight = False
         self.sent_at = 0.0
         self.late = 0  # answers that came after the command passed their join pose
+        self.switched: PlanAnswer | None = None  # the last answer switched in
         self.answers: list[PlanAnswer] = []
 
     def request(self, s: float, s_dot: float, obstacles: ObstacleState) -> None:
@@ -99,6 +102,7 @@ class PlannerProcess:
             self.late += 1
             return None
         self.tracking = ans.path_id
+        self.switched = ans
         return ans.path
 
     def close(self) -> object:

@@ -39,11 +39,17 @@ def _summary(stats: ReplanStats, late: int, mode: str) -> dict[str, Any]:
     }
 
 
+def _first_curve(replanner: Replanner) -> list[tuple[int, np.ndarray]]:
+    geo = replanner.geodesic
+    return [] if geo is None else [(0, geo.latent)]
+
+
 class LockstepReplans:
     """Re-plan in the control loop's own thread every `steps` steps of simulated time."""
 
     def __init__(self, replanner: Replanner, steps: int) -> None:
         self.replanner, self.steps = replanner, steps
+        self.curves = _first_curve(replanner)  # (step, latent curve) of each path switched in
 
     def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
         cmd = ctrl.timing.last_command
@@ -52,6 +58,8 @@ class LockstepReplans:
         new = self.replanner.replan(cmd.s, cmd.s_dot, obs)
         if new is not None:
             ctrl.set_path(new)
+            assert self.replanner.geodesic is not None
+            self.curves.append((i, self.replanner.geodesic.latent))
 
     def finish(self) -> dict[str, Any]:
         return _summary(self.replanner.stats, 0, "lockstep")
@@ -65,6 +73,7 @@ class AsyncReplans:
         self.steps = steps
         self.moved = replanner.settings.moved
         self.first = replanner.stats.ms[:]  # the first plan, made before the process started
+        self.curves = _first_curve(replanner)
         self.proc = PlannerProcess(replanner, cpu)
         self._sent: np.ndarray | None = replanner._planned_at
         self._last_request = -steps
@@ -81,6 +90,8 @@ class AsyncReplans:
             self.wall_ms.append((time.perf_counter() - proc.sent_at) * 1e3)
         if new is not None:
             ctrl.set_path(new)
+            if proc.switched is not None and proc.switched.latent is not None:
+                self.curves.append((i, proc.switched.latent))
         if proc.in_flight or i - self._last_request < self.steps or not self._moved(obs):
             return
         proc.request(cmd.s, cmd.s_dot, obs)

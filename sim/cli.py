@@ -42,12 +42,16 @@ def _run_controller_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="switch off the link-obstacle rows of the safety QP (to show they matter)",
     )
+    p.add_argument("--no-video", action="store_true", help="do not render video.mp4")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
 
 def run_controller(argv: list[str] | None = None) -> int:
     args = _run_controller_parser().parse_args(argv)
+    from sim.run_video import headless_gl
+
+    headless_gl()  # before mujoco is imported
     from controller.robot_config import load_robot_config
     from sim.run_output import write_run
     from sim.run_scenario import run_scenario
@@ -82,7 +86,8 @@ def run_controller(argv: list[str] | None = None) -> int:
     except ValueError as exc:  # e.g. an unreachable start pose
         print(f"run-controller: error: {args.scenario}: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    write_run(out, result.summary, result.log)
+    write_run(out, result.summary, result.log,
+              lambda folder: _extras(folder, result, cfg, not args.no_video))  # fmt: skip
     s = result.summary
     c = s["control"]
     print(
@@ -105,6 +110,25 @@ def run_controller(argv: list[str] | None = None) -> int:
         f"max {c['step_us_max']:.0f}; qp fallbacks {c['qp_fallbacks']}; wrote {out}"
     )
     return 0
+
+
+def _extras(folder: Path, result, cfg, video: bool) -> None:
+    """The run's figures and video (each written whole or not at all; a failure is one line)."""
+    import numpy as np
+
+    from sim.run_figures import write_figures
+    from sim.run_video import write_video
+
+    try:
+        write_figures(folder, result.summary, result.log, np.array(cfg.torque_limit))
+    except Exception as exc:  # a figure is not worth losing the run for
+        print(f"run-controller: warning: figures: {type(exc).__name__}: {exc}", file=sys.stderr)
+    if not video:
+        return
+    why_not = write_video(folder / "video.mp4", cfg, result.log,
+                          result.summary["obstacle_radius_m"])  # fmt: skip
+    if why_not:
+        print(f"run-controller: {why_not}", file=sys.stderr)
 
 
 def run_controller_main() -> None:

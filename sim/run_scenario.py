@@ -231,13 +231,27 @@ def run_scenario(
     ori_err = float(np.degrees(quat_angle(matrix_to_quat(ctrl.dyn.tcp_rotation), goal[3:])))
     summary = summarise(sc, cfg, seed, log, ctrl, pos_err, ori_err, collisions, contact_steps)
     summary["skill"] = sc.skill
+    summary["obstacle_radius_m"] = obstacles.radius.tolist()
     if replans is not None:
         summary["planner"] = replans.finish()
+        log["latent_curve_step"], log["latent_curves"] = thinned_curves(replans.curves)
     if realtime:
         summary["control"].update(realtime_figures(cycle_start, log["cycle_us"], dt))
     summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
     summary["distance_constraints"] = distance_constraints
     return RunResult(summary, log)
+
+
+def thinned_curves(
+    curves: list[tuple[int, np.ndarray]], keep: int = 60
+) -> tuple[np.ndarray, np.ndarray]:
+    """(steps (M,), latent curves (M, N, 2)) of at most `keep` of the paths switched in, evenly
+    spread over the run, the first and the last among them (for the run's latent figure)."""
+    if not curves:
+        return np.zeros(0, dtype=np.int64), np.zeros((0, 0, 2))
+    pick = np.unique(np.linspace(0, len(curves) - 1, min(keep, len(curves))).round().astype(int))
+    return (np.array([curves[k][0] for k in pick], dtype=np.int64),
+            np.stack([curves[k][1] for k in pick]))  # fmt: skip
 
 
 def pace(wall0: float, t: float) -> float:

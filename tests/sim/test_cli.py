@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 
@@ -61,3 +62,27 @@ def test_run_writes_summary_and_log(tmp_path, robot_cfg):
     log = np.load(out / "log.npz")
     for key in ("q", "dq", "tau", "command_pose", "tcp_pose", "clearance"):
         assert log[key].shape[0] == 500
+
+
+def test_geodesic_run_writes_the_planner_figures_and_video(tmp_path, capsys):
+    """A geodesic scenario's run folder: summary with `skill` and `planner`, the log, the four
+    figures, and video.mp4 or one line saying why there is none."""
+    from model.config_io import CONFIG_DIR
+
+    text = (CONFIG_DIR / "scenarios" / "grasp_moving_obstacle.yaml").read_text()
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text(re.sub(r"(?m)^duration: .*$", "duration: 1.5", text))
+    out = tmp_path / "run"
+    assert run_controller(["--scenario", str(scenario), "--out", str(out), "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["skill"] == "grasp"
+    p = s["planner"]
+    assert {"replans", "replan_ms_p50", "replan_ms_p99", "replan_ms_max", "late_plans"} <= set(p)
+    assert p["replans"] >= 2 and p["replan_ms_p50"] > 0  # the first plan and re-plans
+    log = np.load(out / "log.npz")
+    assert log["latent_curves"].shape[1:] == (200, 2)
+    for name in ("latent", "clearance", "tracking", "torques"):
+        assert (out / f"{name}.png").stat().st_size > 10_000
+    err = capsys.readouterr().err
+    assert (out / "video.mp4").exists() or "no video:" in err
+    assert not list(tmp_path.glob(".run.*"))  # no temporary folder left behind
