@@ -39,6 +39,20 @@ def _summary(stats: ReplanStats, late: int, mode: str) -> dict[str, Any]:
     }
 
 
+def rate_while_moving(answer_steps: list[int], obstacle_position: np.ndarray, dt: float) -> float:
+    """Re-plans answered per second over the control steps at which some obstacle moved (0 when
+    none moved): the planner's effective rate where it matters."""
+    if len(obstacle_position) < 2 or obstacle_position.shape[1] == 0:
+        return 0.0
+    step = np.linalg.norm(np.diff(obstacle_position, axis=0), axis=2).max(axis=1)
+    moving = np.r_[False, step > 1e-9]
+    if not moving.any():
+        return 0.0
+    answered = np.zeros(len(moving), dtype=bool)
+    answered[np.asarray(answer_steps, dtype=int)] = True
+    return float(np.count_nonzero(answered & moving) / (np.count_nonzero(moving) * dt))
+
+
 def _first_curve(replanner: Replanner) -> list[tuple[int, np.ndarray]]:
     geo = replanner.geodesic
     return [] if geo is None else [(0, geo.latent)]
@@ -49,6 +63,7 @@ class LockstepReplans:
 
     def __init__(self, replanner: Replanner, steps: int) -> None:
         self.replanner, self.steps = replanner, steps
+        self.answer_steps: list[int] = []
         self.curves = _first_curve(replanner)  # (step, latent curve) of each path switched in
 
     def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
@@ -56,6 +71,7 @@ class LockstepReplans:
         if i % self.steps or cmd is None or not self.replanner.obstacles_moved(obs):
             return
         new = self.replanner.replan(cmd.s, cmd.s_dot, obs)
+        self.answer_steps.append(i)
         if new is not None:
             ctrl.set_path(new)
             assert self.replanner.geodesic is not None
@@ -78,6 +94,7 @@ class AsyncReplans:
         self._sent: np.ndarray | None = replanner._planned_at
         self._last_request = -steps
         self.wall_ms: list[float] = []  # request to answer, as the control side saw it
+        self.answer_steps: list[int] = []  # the control step at which each answer arrived
 
     def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
         cmd = ctrl.timing.last_command
@@ -88,6 +105,7 @@ class AsyncReplans:
         new = proc.poll(cmd.s)
         if was and not proc.in_flight:
             self.wall_ms.append((time.perf_counter() - proc.sent_at) * 1e3)
+            self.answer_steps.append(i)
         if new is not None:
             ctrl.set_path(new)
             if proc.switched is not None and proc.switched.latent is not None:

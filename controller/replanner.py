@@ -210,10 +210,13 @@ class Replanner:
         return np.array([np.concatenate(path.evaluate(float(u))[:2]) for u in s])
 
     def _path_from(self, p: np.ndarray, q: np.ndarray, geo: Geodesic) -> PosePath | None:
+        """The controller's path through the samples (every other one of the geodesic's: 5 mm
+        apart on a 0.5 m grasp, plenty for a C2 spline, at half the cost); None if not finite."""
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(q))):
             self.stats.rejected += 1
             return None
-        path = PosePath.from_samples(p, q, self.limits)
+        keep = np.r_[np.arange(0, len(p) - 1, 2), len(p) - 1]
+        path = PosePath.from_samples(p[keep], q[keep], self.limits)
         self.path, self.geodesic = path, geo
         return path
 

@@ -78,6 +78,7 @@ class LatentGraph:
         self.base_weights = pair_lengths(d.take(a), d.take(b))
         self._build_csr()
         self._node_tree = cKDTree(d.mu)
+        self._mid_tree = cKDTree(self.midpoints)  # the hard mode's cut
         self._changed = np.zeros(len(self.edges), dtype=bool)  # weight differs from the base one
         self._mid_t = np.ascontiguousarray(self.midpoints.T)  # (P, E), for planner.reweight
         self._scratch = (np.empty((0, len(self.edges))), np.empty((0, len(self.edges)), dtype=bool))
@@ -156,7 +157,7 @@ class LatentGraph:
             for sp in spheres:
                 reach = sp.radius + CUT_FACTOR * clearance
                 inside[self._node_tree.query_ball_point(sp.centre, reach)] = True
-                mid_inside |= ((self.midpoints - np.asarray(sp.centre)) ** 2).sum(1) <= reach**2
+                mid_inside[self._mid_tree.query_ball_point(sp.centre, reach)] = True
             cut = np.flatnonzero(inside[self.edges].any(axis=1) | mid_inside)
             self.weights[self.slots[cut]] = np.inf
             self._cut = cut

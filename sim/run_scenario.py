@@ -16,7 +16,7 @@ from controller.ik import solve_ik
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat, quat_angle, quat_to_matrix
-from controller.replan_loop import AsyncReplans, LockstepReplans
+from controller.replan_loop import AsyncReplans, LockstepReplans, rate_while_moving
 from controller.replanner import Replanner, ReplanSettings
 from controller.robot_config import RobotConfig
 from controller.robot_model import PandaModel, build_panda_model
@@ -234,6 +234,9 @@ def run_scenario(
     summary["obstacle_radius_m"] = obstacles.radius.tolist()
     if replans is not None:
         summary["planner"] = replans.finish()
+        summary["planner"]["rate_hz_while_moving"] = rate_while_moving(
+            replans.answer_steps, log["obstacle_position"], dt
+        )
         log["latent_curve_step"], log["latent_curves"] = thinned_curves(replans.curves)
     if realtime:
         summary["control"].update(realtime_figures(cycle_start, log["cycle_us"], dt))

@@ -1,0 +1,69 @@
+"""Real time on two cores (issue 5): run a geodesic scenario paced to the wall clock, the planner
+in its own process, and print the deadline and planner figures, beside a baseline run of the same
+scenario without the planner (the straight pose interpolation, the same QP) to show what the
+planner process costs the control loop.
+
+    python bench/realtime.py [--scenario pour_dynamic] [--seconds 20] [--no-pin] [--json FILE]
+
+Goals: control cycles (re-plan poll, control step, MuJoCo step) over 1 ms <= 0.5%, no gap between
+control steps over 5 ms, the planner answering >= 100 times a second while obstacles move.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from controller.robot_config import load_robot_config
+from sim.run_scenario import run_scenario
+from sim.scenario import load_scenario
+
+
+def _run(name: str, seconds: float, pin: bool, planner: bool) -> dict:
+    sc = load_scenario(name)
+    path = sc.path.model_copy(update={"obstacle_metric": planner})
+    sc = sc.model_copy(update={"duration": seconds, "path": path})
+    return run_scenario(sc, load_robot_config(), 0, progress=False, realtime=True, pin=pin).summary
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default="pour_dynamic")
+    ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--no-pin", action="store_true", help="let the OS place both processes")
+    ap.add_argument("--json", default=None, help="write the figures to this file")
+    args = ap.parse_args()
+    pin = not args.no_pin
+    runs = {"with planner": _run(args.scenario, args.seconds, pin, True),
+            "baseline (no planner)": _run(args.scenario, args.seconds, pin, False)}  # fmt: skip
+    print(f"{args.scenario}, {args.seconds:.0f} s paced to the wall clock, pinned: {pin}")
+    for label, s in runs.items():
+        c = s["control"]
+        print(f"  {label:22s} cycle us p50 {c['cycle_us_p50']:6.0f} p99 {c['cycle_us_p99']:6.0f} "
+              f"max {c['cycle_us_max']:7.0f}; over 1 ms {100 * c['cycle_overrun_share']:.2f}% "
+              f"(goal <= 0.5%); largest gap {c['max_gap_ms']:.1f} ms (goal <= 5); "
+              f"success {s['success']}")  # fmt: skip
+    p = runs["with planner"]["planner"]
+    print(f"  planner: {p['replans']} plans, replan ms p50 {p['replan_ms_p50']:.1f} p99 "
+          f"{p['replan_ms_p99']:.1f} max {p['replan_ms_max']:.1f}; answered "
+          f"{p['rate_hz_while_moving']:.0f} /s while obstacles move (goal >= 100); late "
+          f"{p['late_plans']}")  # fmt: skip
+    base = runs["baseline (no planner)"]["control"]["cycle_overrun_share"]
+    mine = runs["with planner"]["control"]["cycle_overrun_share"]
+    print(f"  overrun share with / without the planner process: {mine:.4f} / {base:.4f}")
+    if args.json:
+        c = runs["with planner"]["control"]
+        out = {"scenario": args.scenario, "seconds": args.seconds, "pinned": pin,
+               "cycle_overrun_share": c["cycle_overrun_share"], "max_gap_ms": c["max_gap_ms"],
+               "cycle_us_p50": c["cycle_us_p50"], "cycle_us_p99": c["cycle_us_p99"],
+               "cycle_us_max": c["cycle_us_max"],
+               "planner_rate_hz_while_moving": p["rate_hz_while_moving"],
+               "replan_ms_p50": p["replan_ms_p50"], "replan_ms_p99": p["replan_ms_p99"],
+               "replan_ms_max": p["replan_ms_max"], "late_plans": p["late_plans"],
+               "baseline_cycle_overrun_share": base}  # fmt: skip
+        with open(args.json, "w") as f:
+            json.dump(out, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()
