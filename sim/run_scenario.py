@@ -165,6 +165,7 @@ def run_scenario(
         "cycle_us": np.zeros(n),  # the whole iteration: re-plan poll, control step, sim step
     }
     cycle_start = np.zeros(n)
+    tcp_rotation = np.zeros((n, 3, 3))
     parts = {p: np.zeros(n) for p in PARTS}
     replaced = sc.replace_path is None
     contacts_now: set[tuple[int, int]] = set()
@@ -207,7 +208,7 @@ def run_scenario(
                 info.command_quat,
             )
             log["tcp_pose"][i, :3] = info.tcp_position
-            log["tcp_pose"][i, 3:] = matrix_to_quat(info.tcp_rotation)
+            tcp_rotation[i] = info.tcp_rotation  # to quaternions after the loop, all at once
             log["clearance"][i] = info.min_clearance
             log["qp_pairs"][i] = info.n_pairs
             log["fallback"][i] = info.fallback
@@ -224,6 +225,7 @@ def run_scenario(
             gc.enable()
     for p in PARTS:
         log[f"part_us_{p}"] = parts[p]
+    log["tcp_pose"][:, 3:] = matrix_to_quat(tcp_rotation)  # one scipy call (176 us each inside)
 
     q_end, _ = robot.read_joint_state()
     ctrl.dyn.update(q_end, np.zeros(7))
