@@ -106,6 +106,11 @@ class PathTiming:
             sdd = float(tp @ ra + r2 * (tw @ rw)) / g
             if sd == 0.0:
                 sdd = max(sdd, 0.0)
+            # within the new path's limits: the curvature difference between the two paths
+            # must not pass into the timing (re-planned every 10 ms it compounded to 500x)
+            a_max = path.tangential_acceleration
+            sd = min(sd, path.speed_cap(s, path.piece_of(s)))
+            sdd = min(max(sdd, -a_max), a_max)
             sign = 1.0 if float(q @ cmd.quat) >= 0.0 else -1.0
         stops = path.stops
         target = next((i for i, st in enumerate(stops) if st > s + _AHEAD), len(stops) - 1)

@@ -189,10 +189,13 @@ class Replanner:
         if geo is None:
             return None
         p, q = blend_ends(geo, None, self.goal, st.blend)
-        fading = geo.arc_length < st.blend
+        # the cross-fade ends within the first half of the geodesic, so the path still ends at
+        # the goal when little is left of it (near the pour, mostly rotation)
+        blend = min(st.blend, 0.5 * float(geo.arc_length[-1]))
+        fading = geo.arc_length < blend
         ahead = self._poses(path, np.minimum(join + geo.arc_length[fading], path.length))
         p[fading], q[fading] = cross_fade(ahead, p[fading], q[fading],
-                                          geo.arc_length[fading], st.blend)  # fmt: skip
+                                          geo.arc_length[fading], blend)  # fmt: skip
         new = self._path_from(np.vstack([shared[:-1, :3], p]), np.vstack([shared[:-1, 3:], q]), geo)
         if new is not None:
             self._record(t0)

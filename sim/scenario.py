@@ -148,7 +148,7 @@ def with_groups(sc: Scenario, from_group: int | None, to_group: int | None) -> S
 
 
 SCENARIO_DIR = CONFIG_DIR / "scenarios"
-DEFAULT_SCENARIO = "scripted_crossing_obstacle"
+DEFAULT_SCENARIO = "grasp_moving_obstacle"
 
 
 def resolve_scenario_path(name_or_path: str) -> Path:
