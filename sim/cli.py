@@ -49,9 +49,6 @@ def _run_controller_parser() -> argparse.ArgumentParser:
 
 def run_controller(argv: list[str] | None = None) -> int:
     args = _run_controller_parser().parse_args(argv)
-    from sim.run_video import headless_gl
-
-    headless_gl()  # before mujoco is imported
     from controller.robot_config import load_robot_config
     from sim.run_output import write_run
     from sim.run_scenario import run_scenario
@@ -86,8 +83,9 @@ def run_controller(argv: list[str] | None = None) -> int:
     except ValueError as exc:  # e.g. an unreachable start pose
         print(f"run-controller: error: {args.scenario}: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    video = not args.no_video
     write_run(out, result.summary, result.log,
-              lambda folder: _extras(folder, result, cfg, not args.no_video))  # fmt: skip
+              lambda folder: _extras(folder, result, cfg, video, args.robot))  # fmt: skip
     s = result.summary
     c = s["control"]
     print(
@@ -112,12 +110,12 @@ def run_controller(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _extras(folder: Path, result, cfg, video: bool) -> None:
+def _extras(folder: Path, result, cfg, video: bool, robot: Path | None) -> None:
     """The run's figures and video (each written whole or not at all; a failure is one line)."""
     import numpy as np
 
     from sim.run_figures import write_figures
-    from sim.run_video import write_video
+    from sim.run_video import video_of_run
 
     try:
         write_figures(folder, result.summary, result.log, np.array(cfg.torque_limit))
@@ -125,8 +123,7 @@ def _extras(folder: Path, result, cfg, video: bool) -> None:
         print(f"run-controller: warning: figures: {type(exc).__name__}: {exc}", file=sys.stderr)
     if not video:
         return
-    why_not = write_video(folder / "video.mp4", cfg, result.log,
-                          result.summary["obstacle_radius_m"])  # fmt: skip
+    why_not = video_of_run(folder / "log.npz", folder / "video.mp4", robot)
     if why_not:
         print(f"run-controller: {why_not}", file=sys.stderr)
 

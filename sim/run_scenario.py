@@ -225,6 +225,7 @@ def run_scenario(
             gc.enable()
     for p in PARTS:
         log[f"part_us_{p}"] = parts[p]
+    log["obstacle_radius"] = obstacles.radius.copy()
     log["tcp_pose"][:, 3:] = matrix_to_quat(tcp_rotation)  # one scipy call (176 us each inside)
 
     q_end, _ = robot.read_joint_state()

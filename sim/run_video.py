@@ -1,11 +1,16 @@
 """`video.mp4` of a run, replayed from its log after the run (the control loop never renders):
 the logged joint positions and obstacle centres are put into a fresh copy of the scene and drawn
 by MuJoCo's offscreen renderer (headless: MUJOCO_GL=egl or osmesa, DESIGN.md section 6), then
-encoded by imageio-ffmpeg. Without a GL context the reason is returned instead."""
+encoded by imageio-ffmpeg. The rendering runs in a child process (`python -m sim.run_video LOG
+OUT [--robot FILE]`): a GL context that cannot be made aborts the process that asks for it, so
+only the child can die of it, and the run says in one line why there is no video."""
 
 from __future__ import annotations
 
+import argparse
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,11 +22,24 @@ FPS = 20
 SIZE = (400, 304)  # width, height (multiples of 8 for the encoder)
 
 
-def headless_gl() -> None:
-    """Pick an offscreen GL backend before mujoco is imported, unless one is chosen already or a
-    display exists."""
-    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
-        os.environ["MUJOCO_GL"] = "egl"
+def video_of_run(log_file: Path, out: Path, robot: Path | None = None) -> str | None:
+    """Render the run whose log is `log_file` into `out` in a child process; None, or one line
+    saying why there is no video."""
+    env = dict(os.environ)
+    if "MUJOCO_GL" not in env and not env.get("DISPLAY"):
+        env["MUJOCO_GL"] = "egl"
+    cmd = [sys.executable, "-m", "sim.run_video", str(log_file), str(out)]
+    if robot is not None:
+        cmd += ["--robot", str(robot)]
+    try:
+        done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    except subprocess.TimeoutExpired:
+        return "no video: rendering took over 10 minutes"
+    lines = [ln for ln in (done.stdout + done.stderr).splitlines() if ln.strip()]
+    if done.returncode == 0 and out.exists():
+        return lines[-1] if lines and lines[-1].startswith("no video") else None
+    why = next((ln for ln in reversed(lines) if ln.startswith("no video")), None)
+    return why or f"no video: the renderer process ended with code {done.returncode}"
 
 
 def write_video(
@@ -64,3 +82,23 @@ def write_video(
         renderer.close()
         tmp.unlink(missing_ok=True)
     return None
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(prog="python -m sim.run_video")
+    ap.add_argument("log", type=Path)
+    ap.add_argument("out", type=Path)
+    ap.add_argument("--robot", type=Path, default=None)
+    args = ap.parse_args()
+    from controller.robot_config import load_robot_config
+
+    with np.load(args.log) as f:
+        log = {k: f[k] for k in ("time", "q", "obstacle_position")}
+        radii = [float(r) for r in f["obstacle_radius"]] if "obstacle_radius" in f.files else []
+    why_not = write_video(args.out, load_robot_config(args.robot), log, radii)
+    if why_not:
+        print(why_not)
+
+
+if __name__ == "__main__":
+    main()
