@@ -87,11 +87,11 @@ class AsyncReplans:
 
     def __init__(self, replanner: Replanner, steps: int, cpu: int | None = None) -> None:
         self.steps = steps
-        self.moved = replanner.settings.moved
+        # this side's copy of the replanner only remembers where the obstacles were when asked
+        self.replanner = replanner
         self.first = replanner.stats.ms[:]  # the first plan, made before the process started
         self.curves = _first_curve(replanner)
         self.proc = PlannerProcess(replanner, cpu)
-        self._sent: np.ndarray | None = replanner._planned_at
         self._last_request = -steps
         self.wall_ms: list[float] = []  # request to answer, as the control side saw it
         self.answer_steps: list[int] = []  # the control step at which each answer arrived
@@ -110,17 +110,12 @@ class AsyncReplans:
             ctrl.set_path(new)
             if proc.switched is not None and proc.switched.latent is not None:
                 self.curves.append((i, proc.switched.latent))
-        if proc.in_flight or i - self._last_request < self.steps or not self._moved(obs):
+        if (proc.in_flight or i - self._last_request < self.steps
+                or not self.replanner.obstacles_moved(obs)):  # fmt: skip
             return
         proc.request(cmd.s, cmd.s_dot, obs)
-        self._sent = obs.position.copy()
+        self.replanner.remember(obs)
         self._last_request = i
-
-    def _moved(self, obs: ObstacleState) -> bool:
-        last = self._sent
-        if last is None or last.shape != obs.position.shape:
-            return True
-        return bool(np.any(np.linalg.norm(obs.position - last, axis=1) > self.moved))
 
     def finish(self) -> dict[str, Any]:
         stats = self.proc.close()

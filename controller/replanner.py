@@ -140,13 +140,17 @@ class Replanner:
             return True
         return bool(np.any(np.linalg.norm(obstacles.position - last, axis=1) > self.settings.moved))
 
+    def remember(self, obstacles: ObstacleState) -> None:
+        """Take the obstacles' centres as those of the last plan (`obstacles_moved` compares)."""
+        self._planned_at = obstacles.position.copy()
+
     # ---- planning -------------------------------------------------------------------------
     def _plan(self, start: np.ndarray, obstacles: ObstacleState) -> Geodesic | None:
         """The geodesic from `start` with the hard keep-out, or with the soft metric alone when
         the keep-out walls the goal off; None (counted) when neither finds one."""
         st, s = self.stats, self.settings
         spheres = self.spheres(obstacles)
-        self._planned_at = obstacles.position.copy()
+        self.remember(obstacles)
         for hard in (True, False) if spheres else (False,):
             self.planner.set_obstacles(spheres, hard=hard, clearance=s.clearance)
             try:

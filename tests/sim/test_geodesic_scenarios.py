@@ -13,23 +13,13 @@ from model.dataset import load_dataset
 from sim.model_cli import PRETRAINED_DIR
 from sim.run_scenario import run_scenario
 from sim.scenario import SCENARIO_DIR, GeodesicPath, load_scenario, with_groups
+from tests.sim.scenario_checks import check_success
 
 GEODESIC = sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml")
                   if isinstance(load_scenario(p.stem).path, GeodesicPath))  # fmt: skip
 WITH_OBSTACLES = [n for n in GEODESIC if load_scenario(n).obstacles]
 REQUIRED = {"grasp_free", "grasp_static_obstacle", "grasp_moving_obstacle", "pour_free",
             "pour_hybrid", "pour_dynamic", "obstacle_rush", "elbow_obstacle"}  # fmt: skip
-
-
-def check_success(s: dict) -> None:
-    assert s["limit_violations"] == {"joint_position": 0, "joint_velocity": 0, "torque": 0}
-    assert not s["non_finite"]
-    assert s["collisions"] == 0
-    if s["min_clearance_m"] is not None:
-        assert s["min_clearance_m"] >= s["safety_margin_m"] - 0.002
-    assert s["goal_position_error_m"] <= 0.01
-    assert s["goal_orientation_error_deg"] <= 5.0
-    assert s["success"]
 
 
 def test_the_required_scenarios_ship():

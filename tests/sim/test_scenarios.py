@@ -8,6 +8,7 @@ import pytest
 from controller.quaternion import quat_angle
 from sim.run_scenario import RunResult, run_scenario
 from sim.scenario import SCENARIO_DIR, load_scenario
+from tests.sim.scenario_checks import check_success
 
 SHIPPED = sorted(p.stem for p in SCENARIO_DIR.glob("scripted_*.yaml"))
 _cache: dict[tuple[str, int, bool], RunResult] = {}
@@ -32,15 +33,7 @@ def test_the_three_required_scenarios_ship():
 @pytest.mark.parametrize("name", SHIPPED)
 @pytest.mark.parametrize("seed", range(5))
 def test_scenario_succeeds_within_limits(robot_cfg, name, seed):
-    s = run(robot_cfg, name, seed).summary
-    assert s["limit_violations"] == {"joint_position": 0, "joint_velocity": 0, "torque": 0}
-    assert not s["non_finite"]
-    assert s["collisions"] == 0
-    if s["min_clearance_m"] is not None:
-        assert s["min_clearance_m"] >= s["safety_margin_m"] - 0.002
-    assert s["goal_position_error_m"] <= 0.01
-    assert s["goal_orientation_error_deg"] <= 5.0
-    assert s["success"]
+    check_success(run(robot_cfg, name, seed).summary)
 
 
 @pytest.mark.slow
