@@ -88,9 +88,10 @@ class CartesianController:
         self.counters = ControllerCounters()
         self._target = CartesianTarget(np.zeros(3), np.eye(3), np.zeros(6), np.zeros(6))
 
-    def set_path(self, path: PosePath) -> None:
-        """Follow a new path; the timing continues from the current command without a jump."""
-        self.timing.set_path(path)
+    def set_path(self, path: PosePath, near: float | None = None) -> None:
+        """Follow a new path; the timing continues from the current command without a jump
+        (`near`: a guess of the command's arc length on the new path)."""
+        self.timing.set_path(path, near)
 
     def brake_torque(self, window: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
         """Damp the joints to a stop: tau = M (-c dq) + C dq + g, clipped to the torque window."""
@@ -103,7 +104,7 @@ class CartesianController:
         c = self.counters
         c.steps += 1
         t0 = time.perf_counter()
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
+        if not (np.isfinite(q).all() and np.isfinite(dq).all()):
             c.numerical_faults += 1
             tau = np.zeros(7) if self.tau_prev is None else self.tau_prev.copy()
             return self._info(tau, None, np.inf, 0, True, {})
@@ -131,7 +132,7 @@ class CartesianController:
         t4 = time.perf_counter()
         window = self.torque_limit.bounds(self.tau_prev)
         fallback = False
-        if np.all(np.isfinite(tau_imp)):
+        if np.isfinite(tau_imp).all():
             ctx = StepContext(dyn, self.tau_prev, obstacles, pairs, self.barrier_margin)
             sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric)
             tau = sol.tau
@@ -139,7 +140,7 @@ class CartesianController:
         else:
             c.numerical_faults += 1
             fallback = True
-        if fallback or not np.all(np.isfinite(tau)):
+        if fallback or not np.isfinite(tau).all():
             c.qp_fallbacks += 1
             fallback = True
             tau = self.brake_torque(window)

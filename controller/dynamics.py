@@ -26,6 +26,7 @@ class RobotDynamics:
         self.J_tcp = np.zeros((6, self.model.nv))
         self.J_world = np.zeros((6, self.model.nv))
         self.dJ_world = np.zeros((6, self.model.nv))
+        self._lower = np.tril_indices(self.model.nv, -1)  # Pinocchio fills M's upper triangle
 
     def update(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Mass matrix, nonlinear effects C(q,dq) dq + g(q), placements and Jacobians at (q, dq)."""
@@ -35,8 +36,9 @@ class RobotDynamics:
         pin.computeAllTerms(model, data, self.q, self.dq)  # M, nle, placements, data.J
         pin.computeJointJacobiansTimeVariation(model, data, self.q, self.dq)  # data.dJ
         pin.updateFramePlacements(model, data)
-        M = data.M
-        self.M = np.triu(M) + np.triu(M, 1).T
+        M = data.M.copy()
+        M[self._lower] = M.T[self._lower]
+        self.M = M
         self.nle = data.nle.copy()
         oMf = data.oMf[self.panda.tcp_frame_id]
         self.tcp_position = oMf.translation.copy()

@@ -86,15 +86,16 @@ class PathTiming:
         self._done = False
 
     # ------------------------------------------------------------------ path
-    def set_path(self, path: PosePath) -> None:
-        """Time `path` from now on; a replacement continues from the current command."""
+    def set_path(self, path: PosePath, near: float | None = None) -> None:
+        """Time `path` from now on; a replacement continues from the current command, projected
+        onto the new path (`near`: a guess of the command's s on it, PosePath.project)."""
         if path.limits != self._limits:
             raise ValueError("the path was built with other TimingLimits than this timing")
         cmd = self._last
         if cmd is None:
             s, sd, sdd, sign = 0.0, 0.0, 0.0, 1.0
         else:
-            s = path.project(cmd.position, cmd.quat)
+            s = path.project(cmd.position, cmd.quat, near)
             piece = path.piece_of(s)
             _, q, tp, tw, kp, kw = path.evaluate(s, 1.0, 0.0, piece)  # X'(s) and X''(s)
             r2 = path.rho**2

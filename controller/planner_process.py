@@ -2,21 +2,27 @@
 
 The control side sends a request (the id of the path it tracks, the command's arc length and
 speed on it, the obstacles' centres and radii) through a pipe of small arrays and polls for the
-answer between control steps; at most one request is in flight. The planner side joins each new
-geodesic onto the path the request names (controller.replanner), so an answer is usable as long
-as the command has not yet passed the join pose; a later one is counted as late and dropped, and
-the controller keeps tracking the path it has.
+answer between control steps; at most one request is in flight. The answer itself (a pickled
+PlanAnswer, some 60 kB) is written into a shared memory block mapped before the fork and only its
+size goes through the pipe: reading 60 kB from a socket inside a control step cost 160-200 us,
+from the shared block it is one copy (a larger answer goes through the pipe). The planner side
+joins each new geodesic onto the path the request names (controller.replanner), so an answer is
+usable as long as the command has not yet passed the join pose; a later one is counted as late
+and dropped, and the controller keeps tracking the path it has.
 """
 
 from __future__ import annotations
 
+import mmap
 import multiprocessing as mp
 import os
+import pickle
 import time
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
@@ -25,20 +31,38 @@ from controller.replanner import Replanner
 
 @dataclass
 class PlanAnswer:
-    """A new path (or None) for the path `based_on`, joined at arc length `join_s` of it."""
+    """A new path (or None) for the path `based_on`, starting at its arc length `start_s` (the
+    request's command) and joining it at `join_s`."""
 
     path_id: int
     based_on: int
+    start_s: float
     join_s: float
     path: PosePath | None
     ms: float  # wall time of the plan
     latent: np.ndarray | None = None  # (N, 2) the geodesic's latent curve
 
 
-def _serve(conn: Connection, replanner: Replanner, cpu: int | None) -> None:
+ANSWER_BYTES = 4 << 20  # the shared block for answers (a 200-sample path pickles to ~60 kB)
+
+
+def _send(conn: Connection, block: mmap.mmap, answer: PlanAnswer) -> None:
+    """An answer into the shared block (its size through the pipe), or all through the pipe."""
+    data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
+    if len(data) <= len(block):
+        block[: len(data)] = data
+        conn.send(("block", len(data)))
+    else:
+        conn.send(("pipe", answer))
+
+
+def _serve(conn: Connection, block: mmap.mmap, replanner: Replanner, cpu: int | None) -> None:
     """The planner process: answer requests until "stop" (or the pipe closes)."""
     if cpu is not None:
         os.sched_setaffinity(0, {cpu})
+    # one thread each: BLAS or OpenMP workers on the planner's one core only preempt each other
+    # (measured: replans 4x slower pinned with OpenBLAS's default two threads)
+    threadpool_limits(limits=1)
     paths: dict[int, PosePath] = {0: replanner.path} if replanner.path is not None else {}
     next_id = 1
     while True:
@@ -57,11 +81,11 @@ def _serve(conn: Connection, replanner: Replanner, cpu: int | None) -> None:
         new = replanner.replan(s, s_dot, ObstacleState(position, z, z.copy(), radius))
         ms = (time.perf_counter() - t0) * 1e3
         if new is None:
-            conn.send(PlanAnswer(-1, based_on, join, None, ms))
+            _send(conn, block, PlanAnswer(-1, based_on, s, join, None, ms))
             continue
         paths = {based_on: paths[based_on], next_id: new}  # the tracked one and the new one
         latent = replanner.geodesic.latent if replanner.geodesic is not None else None
-        conn.send(PlanAnswer(next_id, based_on, join, new, ms, latent))
+        _send(conn, block, PlanAnswer(next_id, based_on, s, join, new, ms, latent))
         next_id += 1
 
 
@@ -71,7 +95,9 @@ class PlannerProcess:
     def __init__(self, replanner: Replanner, cpu: int | None = None) -> None:
         ctx = mp.get_context("fork")
         self._conn, child = ctx.Pipe()
-        self._proc = ctx.Process(target=_serve, args=(child, replanner, cpu), daemon=True)
+        self._block = mmap.mmap(-1, ANSWER_BYTES)  # anonymous, shared with the forked child
+        self._proc = ctx.Process(target=_serve, args=(child, self._block, replanner, cpu),
+                                 daemon=True)  # fmt: skip
         self._proc.start()
         child.close()
         self.tracking = 0  # id of the path the controller follows (0: the first path)
@@ -79,7 +105,7 @@ class PlannerProcess:
         self.sent_at = 0.0
         self.late = 0  # answers that came after the command passed their join pose
         self.switched: PlanAnswer | None = None  # the last answer switched in
-        self.answers: list[PlanAnswer] = []
+        self.answers = 0  # answers received (usable or not)
 
     def request(self, s: float, s_dot: float, obstacles: ObstacleState) -> None:
         """Ask for a re-plan from the command at arc length s of the tracked path."""
@@ -88,22 +114,29 @@ class PlannerProcess:
         self.in_flight = True
         self.sent_at = time.perf_counter()
 
-    def poll(self, s_now: float) -> PosePath | None:
-        """The new path if an answer has arrived and is still usable (the command at s_now has
-        not passed its join pose), else None. Never blocks."""
+    def poll(self, s_now: float) -> PlanAnswer | None:
+        """The answer if one has arrived and is still usable (a path, for the path tracked, and
+        the command at s_now has not passed its join pose), else None. Never blocks. The caller
+        switches a usable answer in with `accept`."""
         if not self.in_flight or not self._conn.poll():
             return None
-        ans: PlanAnswer = self._conn.recv()
+        how, value = self._conn.recv()
+        # unpickled straight from the block (the arrays are copied out of it); the child
+        # writes the block again only after the next request, sent after this returns
+        ans: PlanAnswer = pickle.loads(self._block[:value]) if how == "block" else value
         self.in_flight = False
-        self.answers.append(ans)
+        self.answers += 1
         if ans.path is None or ans.based_on != self.tracking:
             return None
         if s_now >= ans.join_s:
             self.late += 1
             return None
+        return ans
+
+    def accept(self, ans: PlanAnswer) -> None:
+        """The controller follows `ans.path` from now on (later requests are based on it)."""
         self.tracking = ans.path_id
         self.switched = ans
-        return ans.path
 
     def close(self) -> object:
         """Stop the process; returns its ReplanStats (None if it had died)."""
@@ -120,6 +153,7 @@ class PlannerProcess:
         self._proc.join(timeout=2.0)
         if self._proc.is_alive():
             self._proc.kill()
+        self._block.close()
         return stats
 
     @property

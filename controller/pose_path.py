@@ -33,6 +33,7 @@ UNIT_TOLERANCE = 1e-3  # |norm - 1| above this is an error, below it the row is 
 _MIN_STEP = 1e-9  # scaled length under which consecutive poses count as duplicates
 _GRID_PER_INTERVAL = 4  # cap/projection grid points per spline interval
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)
+_NEAR_D2 = 1e-6  # (1 mm)^2: a projection from a guess this close to the path is accepted
 
 
 # ----------------------------------------------------------------------------- validation
@@ -435,47 +436,115 @@ class PosePath:
         )  # fmt: skip
         return out[0:3], out[3:7], out[7:10], out[10:13], out[13:16], out[16:19]
 
-    def project(self, position: ArrayLike, quat: ArrayLike) -> float:
-        """The s whose pose is nearest (in the scaled metric) to the given pose."""
+    def project(self, position: ArrayLike, quat: ArrayLike, near: float | None = None) -> float:
+        """The s whose pose is nearest (in the scaled metric) to the given pose. `near`: a guess
+        of that s (within a grid step, about 1/4 of a sample spacing): only the grid points
+        around it are refined, unless the pose turns out farther than 1 mm (scaled) from the
+        path there, when the whole grid is searched."""
         p = np.asarray(position, dtype=float).reshape(3)
         q = np.asarray(quat, dtype=float).reshape(4)
         q = q / np.linalg.norm(q)
+        grid = self._grid_s_list
+        n = len(grid)
+        if near is not None:
+            k = min(max(bisect_right(grid, near) - 1, 0), n - 1)
+            # from a good guess two Gauss-Newton steps suffice (searched in [grid k-1, grid k+1])
+            best_s, best_d = self._refine(p, q, k, near, iterations=2)
+            if best_d < _NEAR_D2:
+                return best_s
         rho2 = self._rho**2
         dots = np.abs(self._grid_quat @ q)
         ang = 2.0 * np.arccos(np.minimum(dots, 1.0))
         d2 = np.sum((self._grid_pos - p) ** 2, axis=1) + rho2 * ang**2
         k = int(np.argmin(d2))
         cands = [k]
-        n = len(self._grid_s_list)
         for j in (k - 1, k + 1):  # a stop point is on the grid twice (end and start of pieces)
-            if 0 <= j < n and self._grid_s_list[j] == self._grid_s_list[k]:
+            if 0 <= j < n and grid[j] == grid[k]:
                 cands.append(j)
-        best_s, best_d = self._grid_s_list[k], math.inf
+        return self._best_of(p, q, cands)[0]
+
+    def _best_of(self, p: Array, q: Array, cands: list[int]) -> tuple[float, float]:
+        """(s, squared scaled distance) of the best refinement from the grid points `cands`."""
+        best_s, best_d = self._grid_s_list[cands[0]], math.inf
         for c in cands:
             s, d = self._refine(p, q, c)
             if d < best_d:
                 best_s, best_d = s, d
-        return best_s
+        return best_s, best_d
 
-    def _refine(self, p: Array, q: Array, k: int) -> tuple[float, float]:
-        """Gauss-Newton on the scaled pose residual around grid point k, within its piece."""
+    def _refine(
+        self, p: Array, q: Array, k: int, s0: float | None = None, iterations: int = 10
+    ) -> tuple[float, float]:
+        """Gauss-Newton on the scaled pose residual around grid point k (from s0, default the
+        grid point's s), within its piece (scalar arithmetic: it runs in the control loop
+        whenever a new path is switched in)."""
         piece = int(self._grid_piece[k])
         glo, ghi = self._piece_grid[piece]
         lo = self._grid_s_list[max(k - 1, glo)]
         hi = self._grid_s_list[min(k + 1, ghi - 1)]
         rho2 = self._rho**2
-        qc = quat_conjugate(q)
-        s = self._grid_s_list[k]
-        for _ in range(10):
+        px, py, pz = p.tolist()
+        q_ref = q.tolist()
+        s = self._grid_s_list[k] if s0 is None else min(max(s0, lo), hi)
+        for _ in range(iterations):
             ps, qs, tp, tw, _, _ = self.evaluate(s, 1.0, 0.0, piece)
-            rp = ps - p
-            rw = quat_to_rotvec(quat_multiply(qs, qc))
-            step = -float(tp @ rp + rho2 * (tw @ rw)) / float(tp @ tp + rho2 * (tw @ tw))
-            s_new = min(max(s + step, lo), hi)
+            rx, ry, rz = _rotvec_between(qs.tolist(), q_ref)
+            ex, ey, ez = ps.tolist()
+            ax, ay, az = tp.tolist()
+            bx, by, bz = tw.tolist()
+            num = ax * (ex - px) + ay * (ey - py) + az * (ez - pz)
+            num += rho2 * (bx * rx + by * ry + bz * rz)
+            den = ax * ax + ay * ay + az * az + rho2 * (bx * bx + by * by + bz * bz)
+            s_new = min(max(s - num / den, lo), hi)
             if abs(s_new - s) < 1e-12:
                 break
             s = s_new
         ps, qs, *_ = self.evaluate(s, 0.0, 0.0, piece)
-        rp = ps - p
-        rw = quat_to_rotvec(quat_multiply(qs, qc))
-        return s, float(rp @ rp + rho2 * (rw @ rw))
+        rx, ry, rz = _rotvec_between(qs.tolist(), q_ref)
+        ex, ey, ez = ps.tolist()
+        d2 = (ex - px) ** 2 + (ey - py) ** 2 + (ez - pz) ** 2
+        return s, d2 + rho2 * (rx * rx + ry * ry + rz * rz)
+
+    # ------------------------------------------------------------------ pickling
+    def __reduce__(self) -> tuple:
+        """Pickled as one flat array (the planner process sends paths to the control loop, which
+        unpickles them between two control steps: the default pickle of its ten arrays and
+        lists took 5x longer) and its few scalars."""
+        parts = (self._coef, self._grid_s, self._grid_cap, self._grid_pos, self._grid_quat,
+                 self._grid_piece, self._brk, self._win_cap)  # fmt: skip
+        flat = np.concatenate([np.asarray(a, dtype=float).ravel() for a in parts])
+        small = (self._lim, self._rho, self._starts, self._stops, self._piece_iv,
+                 self._piece_grid, self._tangential_acc, self._lookahead)  # fmt: skip
+        return (_restore_path, (flat, len(self._coef), len(self._grid_s), small))
+
+
+def _restore_path(flat: np.ndarray, intervals: int, grid: int, small: tuple) -> PosePath:
+    """A PosePath from the state PosePath.__reduce__ packs (no spline fitting)."""
+    path = PosePath.__new__(PosePath)
+    sizes = (intervals * 28, grid, grid, 3 * grid, 4 * grid, grid, intervals, grid)
+    coef, grid_s, cap, pos, quat, piece, brk, win = np.split(flat, np.cumsum(sizes)[:-1])
+    (path._lim, path._rho, path._starts, path._stops, path._piece_iv, path._piece_grid,
+     path._tangential_acc, path._lookahead) = small  # fmt: skip
+    path._coef, path._grid_s, path._grid_cap = coef.reshape(intervals, 4, 7), grid_s, cap
+    path._grid_pos, path._grid_quat = pos.reshape(grid, 3), quat.reshape(grid, 4)
+    path._grid_piece = piece.astype(np.int64)
+    path._brk, path._win_cap, path._grid_s_list = brk.tolist(), win.tolist(), grid_s.tolist()
+    path._splines = []
+    flat.flags.writeable = False
+    path._grid_piece.flags.writeable = False
+    return path
+
+
+def _rotvec_between(a: list[float], b: list[float]) -> tuple[float, float, float]:
+    """Rotation vector of a * conj(b) for unit quaternions a, b (w first), in scalar math."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    w = aw * bw + ax * bx + ay * by + az * bz
+    x = -aw * bx + ax * bw - ay * bz + az * by
+    y = -aw * by + ax * bz + ay * bw - az * bx
+    z = -aw * bz - ax * by + ay * bx + az * bw
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    n = math.sqrt(x * x + y * y + z * z)
+    scale = 2.0 * math.atan2(n, w) / n if n > 1e-9 else 2.0 / max(w, 1e-300)
+    return x * scale, y * scale, z * scale

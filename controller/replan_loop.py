@@ -12,7 +12,7 @@ import numpy as np
 
 from controller.controller import CartesianController
 from controller.interface import ObstacleState
-from controller.planner_process import PlannerProcess
+from controller.planner_process import PlanAnswer, PlannerProcess
 from controller.replanner import Replanner, ReplanStats
 
 
@@ -73,7 +73,7 @@ class LockstepReplans:
         new = self.replanner.replan(cmd.s, cmd.s_dot, obs)
         self.answer_steps.append(i)
         if new is not None:
-            ctrl.set_path(new)
+            ctrl.set_path(new, near=0.0)  # the new path starts at the command
             assert self.replanner.geodesic is not None
             self.curves.append((i, self.replanner.geodesic.latent))
 
@@ -95,22 +95,33 @@ class AsyncReplans:
         self._last_request = -steps
         self.wall_ms: list[float] = []  # request to answer, as the control side saw it
         self.answer_steps: list[int] = []  # the control step at which each answer arrived
+        self._pending: PlanAnswer | None = None  # read, to be switched in next step
 
     def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
+        """One control step's share: switch in the answer read last step, or read an answer,
+        or ask again. Reading (unpickling) and switching (projecting the command onto the new
+        path) each cost about 0.2 ms inside the loop, so they happen in two steps, never one;
+        the join pose lies at least 1 cm ahead, the command moves under 0.3 mm a step."""
         cmd = ctrl.timing.last_command
         if cmd is None:
             return
         proc = self.proc
+        if self._pending is not None:
+            ans, self._pending = self._pending, None
+            if cmd.s >= ans.join_s:
+                proc.late += 1
+                return
+            ctrl.set_path(ans.path, near=cmd.s - ans.start_s)  # the new path starts at start_s
+            proc.accept(ans)
+            if ans.latent is not None:
+                self.curves.append((i, ans.latent))
+            return
         was = proc.in_flight
-        new = proc.poll(cmd.s)
+        self._pending = proc.poll(cmd.s)
         if was and not proc.in_flight:
             self.wall_ms.append((time.perf_counter() - proc.sent_at) * 1e3)
             self.answer_steps.append(i)
-        if new is not None:
-            ctrl.set_path(new)
-            if proc.switched is not None and proc.switched.latent is not None:
-                self.curves.append((i, proc.switched.latent))
-        if (proc.in_flight or i - self._last_request < self.steps
+        if (self._pending is not None or proc.in_flight or i - self._last_request < self.steps
                 or not self.replanner.obstacles_moved(obs)):  # fmt: skip
             return
         proc.request(cmd.s, cmd.s_dot, obs)

@@ -139,5 +139,5 @@ class SafetyQP:
     def _solved(self) -> bool:
         res = self.qp.results
         return res.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED and bool(
-            np.all(np.isfinite(res.x))
+            np.isfinite(res.x).all()
         )

@@ -29,8 +29,11 @@ def _run_controller_parser() -> argparse.ArgumentParser:
         "--robot", type=Path, default=None, help="robot YAML (default: configs/robot.yaml)"
     )
     p.add_argument("--headless", action="store_true", help="no viewer (the only mode so far)")
-    p.add_argument("--realtime", action="store_true",
-                   help="pace the loop to the wall clock; the planner in its own process")
+    p.add_argument(
+        "--realtime",
+        action="store_true",
+        help="pace the loop to the wall clock; the planner in its own process",
+    )
     p.add_argument("--pin", action="store_true",
                    help="with --realtime: the loop on CPU 0, the planner on CPU 1")  # fmt: skip
     p.add_argument("--from-group", type=int, default=None,

@@ -1,16 +1,23 @@
-"""Scripted obstacle motion: position, velocity and acceleration of each sphere at time t."""
+"""Scripted obstacle motion: position, velocity and acceleration of each sphere at time t.
+
+Each motion evaluates whole arrays of times at once (`along`); a run evaluates its obstacles'
+states at all of its control steps before the loop starts (`ScriptedObstacles.track`): one
+state a step cost 60 us inside the 1 kHz loop, a lookup costs nothing.
+"""
 
 from __future__ import annotations
 
 from typing import Annotated, Literal
 
 import numpy as np
+from numpy.typing import NDArray
 from pydantic import Field
 
 from controller.interface import ObstacleState
 from model.config_io import StrictModel
 
 Vec3 = tuple[float, float, float]
+Triple = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 Pos = Annotated[float, Field(gt=0)]
 NonNeg = Annotated[float, Field(ge=0)]
 
@@ -19,9 +26,9 @@ class StaticMotion(StrictModel):
     type: Literal["static"]
     position: Vec3
 
-    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        z = np.zeros(3)
-        return np.array(self.position), z, z.copy()
+    def along(self, t: np.ndarray) -> Triple:
+        z = np.zeros((len(t), 3))
+        return np.tile(np.array(self.position), (len(t), 1)), z, z.copy()
 
 
 class LinearMotion(StrictModel):
@@ -37,15 +44,16 @@ class LinearMotion(StrictModel):
     t_start: NonNeg
     t_end: Pos
 
-    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def along(self, t: np.ndarray) -> Triple:
         a, b = np.array(self.start), np.array(self.end)
         T = max(self.t_end - self.t_start, 1e-9)
-        u = float(np.clip((t - self.t_start) / T, 0.0, 1.0))
-        inside = 0.0 < u < 1.0
+        u = np.clip((t - self.t_start) / T, 0.0, 1.0)
+        inside = (u > 0.0) & (u < 1.0)
         s = u**3 * (10 - 15 * u + 6 * u**2)
-        ds = 30 * u**2 * (1 - u) ** 2 / T if inside else 0.0
-        dds = 60 * u * (1 - u) * (1 - 2 * u) / T**2 if inside else 0.0
-        return a + s * (b - a), ds * (b - a), dds * (b - a)
+        ds = np.where(inside, 30 * u**2 * (1 - u) ** 2 / T, 0.0)
+        dds = np.where(inside, 60 * u * (1 - u) * (1 - 2 * u) / T**2, 0.0)
+        d = b - a
+        return a + s[:, None] * d, ds[:, None] * d, dds[:, None] * d
 
 
 class CircleMotion(StrictModel):
@@ -58,14 +66,14 @@ class CircleMotion(StrictModel):
     axis: Vec3 = (0.0, 0.0, 1.0)
     phase: float = 0.0  # rad
 
-    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def along(self, t: np.ndarray) -> Triple:
         n = np.array(self.axis) / max(np.linalg.norm(self.axis), 1e-12)
         helper = np.array([1.0, 0, 0]) if abs(n[0]) < 0.9 else np.array([0, 1.0, 0])
         e1 = np.cross(n, helper)
         e1 /= np.linalg.norm(e1)
         e2 = np.cross(n, e1)
         w = 2 * np.pi / self.period
-        th = w * t + self.phase
+        th = (w * t + self.phase)[:, None]
         radial = np.cos(th) * e1 + np.sin(th) * e2
         tangent = -np.sin(th) * e1 + np.cos(th) * e2
         c = np.array(self.center)
@@ -81,15 +89,22 @@ class OscillateMotion(StrictModel):
     period: Pos
     phase: float = 0.0
 
-    def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def along(self, t: np.ndarray) -> Triple:
         w = 2 * np.pi / self.period
         amp = np.array(self.amplitude)
-        th = w * t + self.phase
+        th = (w * t + self.phase)[:, None]
         return (
             np.array(self.center) + amp * np.sin(th),
             amp * w * np.cos(th),
             -amp * w**2 * np.sin(th),
         )
+
+
+def motion_at(motion: StaticMotion | LinearMotion | CircleMotion | OscillateMotion,
+              t: float) -> Triple:  # fmt: skip
+    """(position, velocity, acceleration), each (3,), of one motion at time t."""
+    p, v, a = motion.along(np.array([float(t)]))
+    return p[0], v[0], a[0]
 
 
 Motion = Annotated[
@@ -115,9 +130,30 @@ class ScriptedObstacles:
         self.radius = np.array([s.radius for s in specs], dtype=float).reshape(k)
 
     def state(self, t: float) -> ObstacleState:
+        return self.track(np.array([float(t)])).state(0)
+
+    def track(self, times: np.ndarray) -> ObstacleTrack:
+        """The states at all `times` (T,), computed at once."""
+        times = np.asarray(times, dtype=float)
         k = len(self.specs)
-        pos, vel, acc = np.zeros((k, 3)), np.zeros((k, 3)), np.zeros((k, 3))
+        pos, vel, acc = (np.zeros((len(times), k, 3)) for _ in range(3))
         for i, spec in enumerate(self.specs):
-            p, v, a = spec.motion.at(t - self.time_shift[i])
-            pos[i], vel[i], acc[i] = p + self.offset[i], v, a
-        return ObstacleState(pos, vel, acc, self.radius.copy())
+            p, v, a = spec.motion.along(times - self.time_shift[i])
+            pos[:, i], vel[:, i], acc[:, i] = p + self.offset[i], v, a
+        return ObstacleTrack(pos, vel, acc, self.radius.copy())
+
+
+class ObstacleTrack:
+    """Obstacle states at a run's control steps: (T, K, 3) positions, velocities, accelerations."""
+
+    def __init__(self, position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray,
+                 radius: np.ndarray) -> None:  # fmt: skip
+        self.position, self.velocity, self.acceleration = position, velocity, acceleration
+        self.radius = radius
+
+    def state(self, i: int) -> ObstacleState:
+        """The state at step i (views into the track, not to be written; not flagged read-only
+        either: the compiled kernels would be compiled again, inside the loop, for read-only
+        arrays)."""
+        return ObstacleState(self.position[i], self.velocity[i], self.acceleration[i],
+                             self.radius)  # fmt: skip

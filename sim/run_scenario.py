@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from controller.controller import PARTS, CartesianController
@@ -126,7 +127,22 @@ def run_scenario(
     path.replan_period of simulated time while the obstacles move (deterministic). `realtime`:
     each step paced to the wall clock and the re-plans from the planner process, which the loop
     never waits for; `pin` puts the loop on CPU 0 and the planner on CPU 1. `source` names the
-    scenario file in error messages."""
+    scenario file in error messages. BLAS and OpenMP run single-threaded meanwhile: their
+    worker threads gain nothing on the loop's small matrices and, on a pinned core, stall it."""
+    with threadpool_limits(limits=1):
+        return _run(sc, cfg, seed, distance_constraints, progress, source, realtime, pin)
+
+
+def _run(
+    sc: Scenario,
+    cfg: RobotConfig,
+    seed: int,
+    distance_constraints: bool,
+    progress: bool,
+    source: str | None,
+    realtime: bool,
+    pin: bool,
+) -> RunResult:
     cfg = _with_speed(cfg, sc)
     panda = build_panda_model(cfg)
     obstacles = sc.scripted_obstacles(seed)
@@ -150,6 +166,7 @@ def run_scenario(
     dt = cfg.control_period
     n = round(sc.duration / dt)
     k_obs = len(obstacles.specs)
+    track = obstacles.track(np.arange(n) * dt)  # every step's obstacle state, before the loop
     log = {
         "time": np.zeros(n),
         "q": np.zeros((n, 7)),
@@ -163,6 +180,7 @@ def run_scenario(
         "step_us": np.zeros(n),
         "obstacle_position": np.zeros((n, k_obs, 3)),
         "cycle_us": np.zeros(n),  # the whole iteration: re-plan poll, control step, sim step
+        "replan_us": np.zeros(n),  # of it: asking for, polling and switching in re-plans
     }
     cycle_start = np.zeros(n)
     tcp_rotation = np.zeros((n, 3, 3))
@@ -180,16 +198,18 @@ def run_scenario(
         for i in range(n):
             t = i * dt
             if realtime:
-                cycle_start[i] = pace(wall0, t)
+                cycle_start[i] = pace(wall0, t, spin=pin)
             c0 = time.perf_counter()
             if not replaced and t >= sc.replace_path.at:
                 ctrl.set_path(PosePath.from_waypoints(np.array(sc.replace_path.poses), cfg.timing))
                 goal = np.array(sc.replace_path.poses[-1])
                 replaced = True
-            obs = obstacles.state(t)
+            obs = track.state(i)
             robot.set_obstacles(obs)
             if replans is not None and i > 0:
+                r0 = time.perf_counter()
                 replans.step(i, ctrl, obs)
+                log["replan_us"][i] = (time.perf_counter() - r0) * 1e6
             q, dq = robot.read_joint_state()
             t0 = time.perf_counter()
             info = ctrl.step(q, dq, robot.read_obstacles())
@@ -260,12 +280,14 @@ def thinned_curves(
             np.stack([curves[k][1] for k in pick]))  # fmt: skip
 
 
-def pace(wall0: float, t: float) -> float:
-    """Wait until wall-clock time wall0 + t (sleep, then spin for the last 0.2 ms); returns the
-    time the cycle starts, relative to wall0."""
+def pace(wall0: float, t: float, spin: bool = False) -> float:
+    """Wait until wall-clock time wall0 + t; returns the time the cycle starts, relative to
+    wall0. spin: busy-wait all the way, for a loop with a core of its own (a core that sleeps
+    between cycles wakes up slow: measured here, the control step's median 450-500 us paced
+    with sleeps against 280-350 us spinning); else sleep, then spin for the last 0.2 ms."""
     target = wall0 + t
     now = time.perf_counter()
-    if target - now > 0.0003:
+    if not spin and target - now > 0.0003:
         time.sleep(target - now - 0.0002)
     while (now := time.perf_counter()) < target:
         pass

@@ -141,5 +141,3 @@ def test_shortcut_keeps_only_decoded_segments_no_longer_than_the_path(planner, d
         assert len(kept) < len(points)  # the zig-zag went
     finally:
         planner.set_obstacles([])
-
-

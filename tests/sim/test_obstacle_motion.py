@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pydantic import TypeAdapter
 
-from sim.obstacle_motion import Motion, ObstacleSpec, ScriptedObstacles
+from sim.obstacle_motion import Motion, ObstacleSpec, ScriptedObstacles, motion_at
 
 MOTIONS = [
     {"type": "static", "position": [0.4, 0.1, 0.3]},
@@ -22,26 +22,25 @@ def test_derivatives_match_finite_differences(spec):
     motion = TypeAdapter(Motion).validate_python(spec)
     h = 1e-5
     for t in np.linspace(0.0, 3.0, 31):
-        _, v, a = motion.at(t)
-        pp, vp, _ = motion.at(t + h)
-        pm, vm, _ = motion.at(t - h)
+        _, v, a = motion_at(motion, t)
+        pp, vp, _ = motion_at(motion, t + h)
+        pm, vm, _ = motion_at(motion, t - h)
         np.testing.assert_allclose((pp - pm) / (2 * h), v, atol=1e-5)
         np.testing.assert_allclose((vp - vm) / (2 * h), a, atol=1e-3)
 
 
 def test_linear_goes_from_start_to_end_and_rests():
     motion = TypeAdapter(Motion).validate_python(MOTIONS[1])
-    np.testing.assert_allclose(motion.at(0.0)[0], MOTIONS[1]["start"])
-    np.testing.assert_allclose(motion.at(9.0)[0], MOTIONS[1]["end"])
-    assert np.all(motion.at(9.0)[1] == 0)
+    np.testing.assert_allclose(motion_at(motion, 0.0)[0], MOTIONS[1]["start"])
+    np.testing.assert_allclose(motion_at(motion, 9.0)[0], MOTIONS[1]["end"])
+    assert np.all(motion_at(motion, 9.0)[1] == 0)
 
 
 def test_circle_keeps_its_radius():
     motion = TypeAdapter(Motion).validate_python(MOTIONS[2])
     for t in np.linspace(0, 3, 10):
-        assert np.linalg.norm(motion.at(t)[0] - np.array(MOTIONS[2]["center"])) == pytest.approx(
-            0.15
-        )
+        centre = np.array(MOTIONS[2]["center"])
+        assert np.linalg.norm(motion_at(motion, t)[0] - centre) == pytest.approx(0.15)
 
 
 def test_seeded_shift_and_offset():
