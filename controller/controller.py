@@ -47,6 +47,7 @@ class StepInfo:
     fallback: bool
     path_done: bool
     part_us: dict[str, float] = field(default_factory=dict)
+    obstacle_active: bool = False  # the QP's obstacle-distance constraint held the arm back
 
 
 @dataclass
@@ -131,12 +132,12 @@ class CartesianController:
         )
         t4 = time.perf_counter()
         window = self.torque_limit.bounds(self.tau_prev)
-        fallback = False
+        fallback = active = False
         if np.isfinite(tau_imp).all():
             ctx = StepContext(dyn, self.tau_prev, obstacles, pairs, self.barrier_margin)
             sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric)
             tau = sol.tau
-            fallback = not sol.ok
+            fallback, active = not sol.ok, sol.obstacle_active
         else:
             c.numerical_faults += 1
             fallback = True
@@ -154,7 +155,9 @@ class CartesianController:
             "fcl": (t4 - t3) * 1e6,
             "qp": (t5 - t4) * 1e6,
         }
-        return self._info(tau.copy(), cmd, pairs.min_distance, len(pairs.distance), fallback, parts)
+        info = self._info(tau.copy(), cmd, pairs.min_distance, len(pairs.distance), fallback, parts)
+        info.obstacle_active = active
+        return info
 
     def _info(
         self,

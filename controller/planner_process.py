@@ -13,6 +13,7 @@ and dropped, and the controller keeps tracking the path it has.
 
 from __future__ import annotations
 
+import gc
 import mmap
 import multiprocessing as mp
 import os
@@ -63,6 +64,10 @@ def _serve(conn: Connection, block: mmap.mmap, replanner: Replanner, cpu: int | 
     # one thread each: BLAS or OpenMP workers on the planner's one core only preempt each other
     # (measured: replans 4x slower pinned with OpenBLAS's default two threads)
     threadpool_limits(limits=1)
+    # the objects inherited from the control process (torch, the models, ...) never become
+    # garbage here: out of the collector's sight, its full collections stay short
+    gc.freeze()
+    replanner.warm_up()
     paths: dict[int, PosePath] = {0: replanner.path} if replanner.path is not None else {}
     next_id = 1
     while True:
@@ -106,11 +111,18 @@ class PlannerProcess:
         self.late = 0  # answers that came after the command passed their join pose
         self.switched: PlanAnswer | None = None  # the last answer switched in
         self.answers = 0  # answers received (usable or not)
+        self.died = False  # the process ended (or its pipe broke): no more re-plans
 
     def request(self, s: float, s_dot: float, obstacles: ObstacleState) -> None:
         """Ask for a re-plan from the command at arc length s of the tracked path."""
-        self._conn.send(("plan", self.tracking, s, s_dot, obstacles.position.copy(),
-                         obstacles.radius.copy()))  # fmt: skip
+        if self.died:
+            return
+        try:
+            self._conn.send(("plan", self.tracking, s, s_dot, obstacles.position.copy(),
+                             obstacles.radius.copy()))  # fmt: skip
+        except OSError:  # BrokenPipeError among them: the process is gone
+            self.died = True
+            return
         self.in_flight = True
         self.sent_at = time.perf_counter()
 
@@ -118,9 +130,13 @@ class PlannerProcess:
         """The answer if one has arrived and is still usable (a path, for the path tracked, and
         the command at s_now has not passed its join pose), else None. Never blocks. The caller
         switches a usable answer in with `accept`."""
-        if not self.in_flight or not self._conn.poll():
+        try:
+            if not self.in_flight or not self._conn.poll():
+                return None
+            how, value = self._conn.recv()
+        except (EOFError, OSError):  # the process is gone: the controller keeps its path
+            self.died, self.in_flight = True, False
             return None
-        how, value = self._conn.recv()
         # unpickled straight from the block (the arrays are copied out of it); the child
         # writes the block again only after the next request, sent after this returns
         ans: PlanAnswer = pickle.loads(self._block[:value]) if how == "block" else value

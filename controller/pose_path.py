@@ -106,6 +106,24 @@ def _braking_distance(v: float, a0: float, a_max: float, jerk: float) -> float:
     return d1 + d2
 
 
+def _window_min(a: Array, end: NDArray[np.int64]) -> Array:
+    """min(a[i : end[i] + 1]) for every i (end[i] >= i), by a sparse table of minima over
+    windows of 2^j entries: two lookups a query, no Python loop over the grid."""
+    n = len(a)
+    table = [a]
+    while 2 ** len(table) <= n:
+        prev, h = table[-1], 2 ** (len(table) - 1)
+        table.append(np.minimum(prev[:-h], prev[h:]))
+    i = np.arange(n)
+    j = np.floor(np.log2(end - i + 1)).astype(int)
+    out = np.empty(n)
+    for level in np.unique(j):
+        rows = np.flatnonzero(j == level)
+        t = table[level]
+        out[rows] = np.minimum(t[rows], t[end[rows] - 2**level + 1])
+    return out
+
+
 class PosePath:
     """A TCP pose path: chain of C2 spline pieces over scaled arc length, with a speed cap."""
 
@@ -309,7 +327,7 @@ class PosePath:
         for g, cap in zip(grids, caps, strict=True):
             nxt = np.concatenate([g[1:], g[-1:]])
             end = np.searchsorted(g, nxt + self._lookahead, side="left")
-            win.append(np.array([cap[i : e + 1].min() for i, e in enumerate(end)]))
+            win.append(_window_min(cap, np.minimum(end, len(g) - 1)))
         self._grid_s = np.concatenate(grids)
         self._grid_s_list = self._grid_s.tolist()
         self._grid_cap = np.concatenate(caps)

@@ -82,8 +82,9 @@ class LockstepReplans:
 
 
 class AsyncReplans:
-    """Re-plans from the planner process: poll every step, ask again once the last answer is in
-    and `steps` steps have passed, if the obstacles moved by more than the replanner's `moved`."""
+    """Re-plans from the planner process: poll every step; while the obstacles move (by more
+    than the replanner's `moved`), ask again as soon as an answer is switched in, or, after an
+    answer that was not, once `steps` steps have passed since the last request."""
 
     def __init__(self, replanner: Replanner, steps: int, cpu: int | None = None) -> None:
         self.steps = steps
@@ -98,10 +99,11 @@ class AsyncReplans:
         self._pending: PlanAnswer | None = None  # read, to be switched in next step
 
     def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
-        """One control step's share: switch in the answer read last step, or read an answer,
-        or ask again. Reading (unpickling) and switching (projecting the command onto the new
-        path) each cost about 0.2 ms inside the loop, so they happen in two steps, never one;
-        the join pose lies at least 1 cm ahead, the command moves under 0.3 mm a step."""
+        """One control step's share: switch in the answer read last step (and ask again at
+        once), or read an answer, or ask again. Reading (unpickling) and switching (projecting
+        the command onto the new path) each cost about 0.2 ms inside the loop, so they happen
+        in two steps, never one; the join pose lies at least 1 cm ahead, the command moves
+        under 0.3 mm a step."""
         cmd = ctrl.timing.last_command
         if cmd is None:
             return
@@ -115,6 +117,8 @@ class AsyncReplans:
             proc.accept(ans)
             if ans.latent is not None:
                 self.curves.append((i, ans.latent))
+            if self.replanner.obstacles_moved(obs):  # from the command's place on the new path
+                self._ask(i, *ctrl.timing.progress, obs)
             return
         was = proc.in_flight
         self._pending = proc.poll(cmd.s)
@@ -124,7 +128,10 @@ class AsyncReplans:
         if (self._pending is not None or proc.in_flight or i - self._last_request < self.steps
                 or not self.replanner.obstacles_moved(obs)):  # fmt: skip
             return
-        proc.request(cmd.s, cmd.s_dot, obs)
+        self._ask(i, cmd.s, cmd.s_dot, obs)
+
+    def _ask(self, i: int, s: float, s_dot: float, obs: ObstacleState) -> None:
+        self.proc.request(s, s_dot, obs)
         self.replanner.remember(obs)
         self._last_request = i
 
@@ -137,4 +144,5 @@ class AsyncReplans:
         out = _summary(stats, self.proc.late, "realtime")
         out.update({f"answer_{k}": v for k, v in _percentiles(self.wall_ms).items()})
         out["answers"] = len(self.wall_ms)
+        out["planner_died"] = self.proc.died
         return out

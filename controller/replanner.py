@@ -43,7 +43,8 @@ class ReplanSettings:
     min_lead: float = 0.01  # scaled arc length: join at least this far ahead
     blend: float = 0.05  # m: the decoder's end offsets fade out over this arc length
     finish: float = 0.05  # scaled arc length: no re-plans this close to the goal
-    moved: float = 0.002  # m: an obstacle that moved less than this since the last plan has not
+    moved: float = 0.0005  # m: an obstacle that moved less than this since the last plan has not
+    spacing: float = 0.01  # scaled arc length between the samples a path is fitted through
 
 
 @dataclass
@@ -145,16 +146,19 @@ class Replanner:
         self._planned_at = obstacles.position.copy()
 
     # ---- planning -------------------------------------------------------------------------
-    def _plan(self, start: np.ndarray, obstacles: ObstacleState) -> Geodesic | None:
+    def _plan(
+        self, start: np.ndarray, obstacles: ObstacleState, half: int | None = None
+    ) -> Geodesic | None:
         """The geodesic from `start` with the hard keep-out, or with the soft metric alone when
-        the keep-out walls the goal off; None (counted) when neither finds one."""
+        the keep-out walls the goal off; None (counted) when neither finds one. `half`: search
+        that half-plane's graph first (GeodesicPlanner.plan)."""
         st, s = self.stats, self.settings
         spheres = self.spheres(obstacles)
         self.remember(obstacles)
         for hard in (True, False) if spheres else (False,):
             self.planner.set_obstacles(spheres, hard=hard, clearance=s.clearance)
             try:
-                geo = self.planner.plan(start, self.goal)
+                geo = self.planner.plan(start, self.goal, half=half)
             except PlanningError:
                 continue
             st.hard += hard and bool(spheres)
@@ -189,7 +193,9 @@ class Replanner:
         # the shared part: samples of the current path from the command to the join pose
         n = max(2, math.ceil((join - s) / 0.005) + 1)
         shared = self._poses(path, np.linspace(s, join, n))
-        geo = self._plan(shared[-1], obstacles)
+        # in the half-plane of the path being replaced (both are searched only if it has none)
+        half = self.geodesic.half if self.geodesic is not None else None
+        geo = self._plan(shared[-1], obstacles, half)
         if geo is None:
             return None
         p, q = blend_ends(geo, None, self.goal, st.blend)
@@ -200,10 +206,26 @@ class Replanner:
         ahead = self._poses(path, np.minimum(join + geo.arc_length[fading], path.length))
         p[fading], q[fading] = cross_fade(ahead, p[fading], q[fading],
                                           geo.arc_length[fading], blend)  # fmt: skip
-        new = self._path_from(np.vstack([shared[:-1, :3], p]), np.vstack([shared[:-1, 3:], q]), geo)
+        new = self._path_from(np.vstack([shared[:-1, :3], p]), np.vstack([shared[:-1, 3:], q]),
+                              geo, len(shared) - 1 + int(np.count_nonzero(fading)))  # fmt: skip
         if new is not None:
             self._record(t0)
         return new
+
+    def warm_up(self, times: int = 2) -> None:
+        """Plan from the current path's start a few times and forget the plans (in a forked
+        planner process the first plans pay for copy-on-write page faults and cold caches:
+        measured 60 and 36 ms against 10 ms after)."""
+        if self.path is None:
+            return
+        for g in self.planner.graphs:
+            g.own_pages()
+        start = self.path.start_pose
+        for _ in range(times):
+            try:
+                self.planner.plan(start, self.goal)
+            except PlanningError:
+                return
 
     def join_at(self, s: float, s_dot: float) -> float:
         """Arc length of the current path where a re-plan asked for at (s, s_dot) joins it."""
@@ -216,13 +238,22 @@ class Replanner:
         """(len(s), 7) poses of `path` at the scaled arc lengths s."""
         return np.array([np.concatenate(path.evaluate(float(u))[:2]) for u in s])
 
-    def _path_from(self, p: np.ndarray, q: np.ndarray, geo: Geodesic) -> PosePath | None:
-        """The controller's path through the samples (every other one of the geodesic's: 5 mm
-        apart on a 0.5 m grasp, plenty for a C2 spline, at half the cost); None if not finite."""
+    def _path_from(
+        self, p: np.ndarray, q: np.ndarray, geo: Geodesic, dense: int = 0
+    ) -> PosePath | None:
+        """The controller's path through the first `dense` samples (the shared part and the
+        cross-fade of a re-plan, where the path turns from the old way to the new one) and then
+        the samples at least `spacing` apart (scaled arc length; the last one always): plenty
+        for a C2 spline, at a fraction of the cost of all of them; None if not finite."""
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(q))):
             self.stats.rejected += 1
             return None
-        keep = np.r_[np.arange(0, len(p) - 1, 2), len(p) - 1]
+        rho = self.limits.max_linear_velocity / self.limits.max_angular_velocity
+        dth = 2.0 * np.arccos(np.minimum(1.0, np.abs(np.sum(q[1:] * q[:-1], axis=1))))
+        step = np.sqrt(np.sum(np.diff(p, axis=0) ** 2, axis=1) + (rho * dth) ** 2)
+        arc = np.r_[0.0, np.cumsum(step)]
+        grid = np.arange(0.0, arc[-1], self.settings.spacing)
+        keep = np.unique(np.r_[np.arange(dense), np.searchsorted(arc, grid), len(p) - 1])
         path = PosePath.from_samples(p[keep], q[keep], self.limits)
         self.path, self.geodesic = path, geo
         return path

@@ -18,9 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 from proxsuite import proxqp
 
-from controller.constraints import INF, StepContext
+from controller.constraints import INF, ObstacleDistance, StepContext
 from controller.kernels import qp_objective
 from controller.robot_config import QPConfig
+
+ACTIVE_DUAL = 1e-6  # a row whose multiplier exceeds this binds (100x the configured eps_abs)
 
 
 @dataclass
@@ -30,6 +32,7 @@ class QPSolution:
     ddq: np.ndarray
     status: str
     iterations: int
+    obstacle_active: bool = False  # an obstacle-distance row binds: the QP holds the arm back
 
 
 class SafetyQP:
@@ -58,6 +61,7 @@ class SafetyQP:
         self.u = np.full(n_rows, INF)
         self.l_box = np.full(nv, -INF)
         self.u_box = np.full(nv, INF)
+        self._distance_rows = slice(0, 0)  # the obstacle-distance constraint's rows, this step
 
     def assemble(self, ctx: StepContext) -> None:
         """Fill C, l, u, l_box, u_box from the constraints (too many rows is an error)."""
@@ -79,6 +83,8 @@ class SafetyQP:
             self.C[r : r + m] = G
             self.l[r : r + m] = lo
             self.u[r : r + m] = hi
+            if isinstance(con, ObstacleDistance):
+                self._distance_rows = slice(r, r + m)
             r += m
         # conflicting box bounds (a state already past a barrier): keep the one that brakes
         bad = self.l_box > self.u_box
@@ -134,7 +140,9 @@ class SafetyQP:
         ddq = np.array(res.x)
         tau = ctx.dyn.M @ ddq + ctx.dyn.nle
         self._initialised = ok  # a failed iterate is a poor warm start
-        return QPSolution(ok, tau, ddq, res.info.status.name, int(res.info.iter))
+        rows = self._distance_rows
+        active = ok and rows.stop > rows.start and bool(np.any(np.abs(res.z[rows]) > ACTIVE_DUAL))
+        return QPSolution(ok, tau, ddq, res.info.status.name, int(res.info.iter), active)
 
     def _solved(self) -> bool:
         res = self.qp.results

@@ -47,6 +47,7 @@ class Geodesic:
     length: float  # Riemannian length of the sampled curve (with the obstacles' metric)
     graph_length: float  # length of the graph's node path
     goal_sign: int  # +1: the goal quaternion as given, -1: its negative
+    half: int = 1  # the half-plane whose graph it was planned on (LatentGraph.half)
     warnings: tuple[str, ...] = field(default=())
 
 
@@ -68,32 +69,71 @@ class GeodesicPlanner:
         if samples < 2:
             raise ValueError(f"samples must be at least 2 (got {samples})")
         self.vae, self.graph, self.samples = vae, graph, int(samples)
-        self.graphs = (graph,) if mirror is None else (graph, mirror)
+        self._graphs = (graph,) if mirror is None else (graph, mirror)
         self._g = graph  # the graph the current query works on
         self.off_manifold_m, self.off_manifold_deg = off_manifold_m, off_manifold_deg
+        self._obstacles: tuple = ((), False, 0.0)  # (spheres, hard, clearance) of the queries
+        self._stale = [False] * len(self._graphs)  # graphs not yet re-weighted for them
+
+    @property
+    def graphs(self) -> tuple[LatentGraph, ...]:
+        """The half-planes' graphs, with the current obstacles."""
+        for g in self._graphs:
+            self._sync(g)
+        return self._graphs
 
     def set_obstacles(
         self, spheres: Sequence[Sphere], hard: bool = False, clearance: float = 0.0
-    ) -> int:
-        """The obstacles of the following queries (planner.latent_graph.LatentGraph)."""
-        return sum(g.set_obstacles(spheres, hard, clearance) for g in self.graphs)
+    ) -> None:
+        """The obstacles of the following queries (planner.latent_graph.LatentGraph). Each
+        graph is re-weighted when a query first searches it (a re-plan that stays in its
+        half-plane re-weights one graph, not both)."""
+        if not (clearance >= 0 and np.isfinite(clearance)):
+            raise ValueError(f"clearance must be non-negative (got {clearance})")
+        for sp in spheres:
+            if len(sp.centre) != self.vae.position_dim:
+                raise ValueError(
+                    f"obstacle centre has {len(sp.centre)} values, the model's positions "
+                    f"{self.vae.position_dim}"
+                )
+        self._obstacles = (tuple(spheres), bool(hard), float(clearance))
+        self._stale = [True] * len(self._graphs)
+
+    def _sync(self, g: LatentGraph) -> None:
+        k = self._graphs.index(g)
+        if self._stale[k]:
+            g.set_obstacles(*self._obstacles)
+            self._stale[k] = False
 
     # ---- queries ------------------------------------------------------------------------------
 
-    def plan(self, start: np.ndarray, goal: np.ndarray, via: Sequence[np.ndarray] = ()) -> Geodesic:
+    def plan(
+        self,
+        start: np.ndarray,
+        goal: np.ndarray,
+        via: Sequence[np.ndarray] = (),
+        half: int | None = None,
+    ) -> Geodesic:
         """Geodesic from start to goal pose (P + Q values each: position, then unit quaternion
-        w first), through the via poses in order."""
+        w first), through the via poses in order. Searched in both half-planes' graphs, the
+        shorter kept; `half` (+1 or -1): in that half-plane's graph only, unless it finds no
+        path (a re-plan keeps to the half of the path it replaces: half the time, and the
+        motion does not hop between the two clusters' decodings from one re-plan to the next)."""
         poses = [self._check_pose(p, name) for p, name in
                  [(start, "start"), *((v, f"via {i}") for i, v in enumerate(via)),
                   (goal, "goal")]]  # fmt: skip
         codes = self._codes([p for p, _ in poses])
         notes = self._off_manifold(poses, codes[:, 0])
         best = None
-        for g in self.graphs:  # search in each half-plane's graph, keep the shorter
+        order = sorted(self._graphs, key=lambda g: g.half != half)  # the preferred half first
+        for g in order:  # search in each half-plane's graph, keep the shorter
+            self._sync(g)
             self._g = g
             found = self._search_legs(poses, codes, np.inf if best is None else best[1][1])
             if best is None or found[1] < best[1][1]:
                 best = (g, found)
+            if half is not None and np.isfinite(best[1][1]):
+                break
         self._g, (legs, graph_length, sign, unreachable) = best
         if unreachable is not None:
             raise PlanningError(f"{unreachable}: not reachable on the graph (obstacles?)")
@@ -142,14 +182,19 @@ class GeodesicPlanner:
         to the nearer of `goals` (the goal's two codes, one per sign: one search finds the
         shorter); an empty path and inf if there is none shorter than `bound`."""
         g = self._g
-        links = self._links(np.vstack([z0, goals]))
+        # only the goal's codes in this graph's half-plane: a code in the other lies outside the
+        # graph's box, and its 3-sample exit link would cross the wall between the two clusters
+        mine = np.flatnonzero(g.half * goals[:, 0] >= 0)
+        if not len(mine):
+            mine = np.arange(len(goals))
+        links = self._links(np.vstack([z0, goals[mine]]))
         sources, source_cost = links[0]
         targets = np.concatenate([n for n, _ in links[1:]])
         target_cost = np.concatenate([c for _, c in links[1:]])
-        groups = np.repeat(np.arange(len(goals)), [len(n) for n, _ in links[1:]])
+        groups = np.repeat(np.arange(len(mine)), [len(n) for n, _ in links[1:]])
         path, length, exit_k = astar(g.indptr, g.indices, g.weights, g.landmarks, sources,
                                      source_cost, targets, target_cost, groups, bound)  # fmt: skip
-        reached = 0 if exit_k < len(links[1][0]) else 1
+        reached = int(mine[0] if exit_k < len(links[1][0]) else mine[-1])
         return path, length, reached
 
     def _links(self, codes: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -256,14 +301,14 @@ class GeodesicPlanner:
         return Geodesic(
             position=d.mu, orientation=q, latent=latent, arc_length=arc,
             length=float(segment_lengths(d, self._g.spheres).sum()),
-            graph_length=float(graph_length), goal_sign=sign, warnings=notes,
+            graph_length=float(graph_length), goal_sign=sign, half=self._g.half, warnings=notes,
         )  # fmt: skip
 
     # ---- input --------------------------------------------------------------------------------
 
     def _check_pose(self, pose: np.ndarray, name: str) -> tuple[np.ndarray, str]:
         P, Q = self.vae.position_dim, self.vae.orientation_dim
-        p = np.asarray(pose, dtype=float).ravel()
+        p = np.array(pose, dtype=float).ravel()  # a copy: the caller's pose is not normalised
         if p.shape != (P + Q,):
             raise PlanningError(
                 f"{name}: needs {P + Q} values (position {P}, quaternion {Q}), got {p.size}"

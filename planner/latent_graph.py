@@ -166,6 +166,12 @@ class LatentGraph:
         self.keep_out = float(clearance) if hard else None
         return int(written)
 
+    def own_pages(self) -> None:
+        """Write every page of the arrays that re-weighting writes, unchanged: in a forked
+        process the copy-on-write faults then come now, not during the first re-plans."""
+        for a in (self.weights, self._changed, *self._scratch):
+            a[...] = a
+
     def inside_keep_out(self, positions: np.ndarray, factor: float = 1.0) -> np.ndarray:
         """(B,) whether each of `positions` (B, P) lies within a hard obstacle's radius plus
         `factor` x the clearance (all False outside the hard mode)."""

@@ -17,7 +17,7 @@ from planner.numpy_vae import NumpyVAE
 from sim.model_cli import PRETRAINED_DIR
 from sim.scenario import GeodesicPath, PoseRef, Scenario
 
-PATH_SAMPLES = 200  # decoded poses per geodesic
+PATH_SAMPLES = 100  # decoded poses per geodesic (1-2.5 cm apart on the skills' motions)
 
 
 @dataclass

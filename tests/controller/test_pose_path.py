@@ -247,6 +247,38 @@ def test_project_inverts_evaluate(kind: str) -> None:
         assert path.project(p, -q) == pytest.approx(s, abs=1e-7)
 
 
+@pytest.mark.parametrize("kind", ["waypoints", "samples"])
+def test_project_from_a_guess(kind: str) -> None:
+    path = (
+        PosePath.from_waypoints(zigzag(), LIM)
+        if kind == "waypoints"
+        else PosePath.from_samples(*arc(), LIM)
+    )
+    rng = np.random.default_rng(5)
+    for s in rng.uniform(0, path.length, 40):
+        p, q, *_ = path.evaluate(s)
+        # a guess within a grid step (a 1e-4 error, as from a re-plan's shared part) refines
+        assert path.project(p, q, near=s + 1e-4) == pytest.approx(s, abs=1e-7)
+        # a wrong guess: the pose is far from the path there, so the whole grid is searched
+        assert path.project(p, q, near=(s + 0.5 * path.length) % path.length) == pytest.approx(
+            s, abs=1e-7
+        )
+
+
+def test_pickled_path_is_the_same_path() -> None:
+    import pickle
+
+    for path in (PosePath.from_waypoints(zigzag(), LIM), PosePath.from_samples(*arc(), LIM)):
+        back = pickle.loads(pickle.dumps(path))
+        assert back.length == path.length and back.stops == path.stops
+        for s in np.linspace(0.0, path.length, 23):
+            for a, b in zip(path.evaluate(s, 0.3, 0.2), back.evaluate(s, 0.3, 0.2), strict=True):
+                assert np.array_equal(a, b)
+            assert back.speed_cap(s) == path.speed_cap(s)
+            p, q, *_ = path.evaluate(s)
+            assert back.project(p, q) == path.project(p, q)
+
+
 def test_project_off_path_finds_nearest_point() -> None:
     W = np.array([[0.0, 0.0, 0.0, *Q_DOWN], [0.5, 0.0, 0.0, *Q_DOWN]])
     path = PosePath.from_waypoints(W, LIM)
@@ -337,3 +369,14 @@ def test_path_is_immutable() -> None:
     _, cap = path.cap_grid
     with pytest.raises(ValueError):
         cap[0] = 0.0
+
+
+def test_window_min_is_the_minimum_over_each_window() -> None:
+    from controller.pose_path import _window_min
+
+    rng = np.random.default_rng(0)
+    for n in (1, 2, 3, 17, 600):
+        a = rng.random(n)
+        end = np.minimum(np.arange(n) + rng.integers(0, 40, n), n - 1)
+        want = np.array([a[i : k + 1].min() for i, k in enumerate(end)])
+        assert np.array_equal(_window_min(a, end), want)

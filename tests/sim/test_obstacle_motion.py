@@ -49,3 +49,18 @@ def test_seeded_shift_and_offset():
     state = obs.state(1.0)
     np.testing.assert_allclose(state.position[0], np.array(MOTIONS[0]["position"]) + 0.01)
     assert state.radius.tolist() == [0.05] * 4
+
+
+def test_track_is_every_state_at_once():
+    specs = [ObstacleSpec.model_validate({"radius": 0.05, "motion": m}) for m in MOTIONS]
+    shift, offset = np.linspace(0.1, 0.4, 4), np.arange(12.0).reshape(4, 3) * 1e-3
+    obs = ScriptedObstacles(specs, shift, offset)
+    times = np.linspace(0.0, 9.0, 37)
+    track = obs.track(times)
+    for i, t in enumerate(times):
+        state = track.state(i)
+        for k, spec in enumerate(specs):
+            p, v, a = motion_at(spec.motion, t - shift[k])
+            np.testing.assert_allclose(state.position[k], p + offset[k], atol=1e-15)
+            np.testing.assert_allclose(state.velocity[k], v, atol=1e-15)
+            np.testing.assert_allclose(state.acceleration[k], a, atol=1e-15)

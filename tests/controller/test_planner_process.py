@@ -1,0 +1,92 @@
+"""The planner process (real planner, forked): its answers are the paths the in-process replanner
+makes, they come through the shared block (or the pipe when too large for it), and the loop's
+side reads an answer in one step and switches it in the next, from the command's pose."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+import controller.planner_process as planner_process
+from controller.controller import CartesianController
+from controller.interface import ObstacleState
+from controller.planner_process import PlannerProcess
+from controller.quaternion import quat_angle
+from controller.replan_loop import AsyncReplans
+from controller.replanner import Replanner
+from tests.controller.test_replanner import grasp, obstacle  # noqa: F401 (a fixture)
+
+
+def wait_answer(proc: PlannerProcess, s_now: float, timeout: float = 30.0):
+    t0 = time.perf_counter()
+    while proc.in_flight and time.perf_counter() - t0 < timeout:
+        ans = proc.poll(s_now)
+        if ans is not None or not proc.in_flight:
+            return ans
+        time.sleep(0.001)
+    raise AssertionError("no answer from the planner process")
+
+
+@pytest.mark.parametrize("block_bytes", [planner_process.ANSWER_BYTES, 1000])
+def test_answers_are_the_in_process_replans(grasp, monkeypatch, block_bytes):  # noqa: F811
+    planner, start, goal, limits = grasp
+    monkeypatch.setattr(planner_process, "ANSWER_BYTES", block_bytes)  # 1000: via the pipe
+    here = Replanner(planner, goal, limits)
+    first = here.first_path(start, ObstacleState.empty())
+    there = Replanner(planner, goal, limits)
+    there.path, there.geodesic = first, here.geodesic
+    proc = PlannerProcess(there)
+    try:
+        obs = obstacle([0.5, 0.0, 0.3])
+        for s in (0.05, 0.12):
+            proc.request(s, 0.1, obs)
+            ans = wait_answer(proc, s)
+            assert ans is not None and ans.start_s == s and ans.join_s > s
+            here.path = first if ans.based_on == 0 else here.path
+            want = here.replan(s, 0.1, obs)
+            for u in np.linspace(0.0, want.length, 9):
+                a, b = want.evaluate(u), ans.path.evaluate(u)
+                np.testing.assert_allclose(a[0], b[0], atol=1e-12)
+                np.testing.assert_allclose(a[1], b[1], atol=1e-12)
+            proc.accept(ans)
+            assert proc.tracking == ans.path_id
+        # an answer the command has already passed is late: dropped and counted
+        proc.request(0.2, 0.1, obs)
+        assert wait_answer(proc, 10.0) is None and proc.late == 1
+    finally:
+        stats = proc.close()
+    assert stats is not None and stats.replans == 3
+
+
+def test_async_replans_read_then_switch_from_the_command(grasp, robot_cfg, panda):  # noqa: F811
+    planner, start, goal, limits = grasp
+    rp = Replanner(planner, goal, limits)
+    first = rp.first_path(start, ObstacleState.empty())
+    ctrl = CartesianController(robot_cfg, panda, 0.03)
+    ctrl.set_path(first)
+    for _ in range(200):
+        ctrl.timing.step()
+    replans = AsyncReplans(rp, steps=1)
+    obs = obstacle([0.5, 0.0, 0.3])
+    try:
+        replans.step(1, ctrl, obs)  # asks
+        assert replans.proc.in_flight
+        t0 = time.perf_counter()
+        i = 2
+        while replans._pending is None and time.perf_counter() - t0 < 30.0:
+            replans.step(i, ctrl, obs)  # polls; the command stands still meanwhile
+            i += 1
+            time.sleep(0.001)
+        assert replans._pending is not None
+        assert ctrl.timing.path is first  # read, not yet switched
+        before = ctrl.timing.last_command
+        replans.step(i, ctrl, obs)
+        assert ctrl.timing.path is not first and replans._pending is None
+        cmd = ctrl.timing.step()  # the next command continues from the last one
+        assert np.linalg.norm(cmd.position - before.position) < 1e-3
+        assert quat_angle(cmd.quat, before.quat) < 1e-2
+    finally:
+        summary = replans.finish()
+    assert summary["answers"] >= 1 and summary["late_plans"] == 0
