@@ -28,7 +28,13 @@ def _run_controller_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--robot", type=Path, default=None, help="robot YAML (default: configs/robot.yaml)"
     )
-    p.add_argument("--headless", action="store_true", help="no viewer (the only mode so far)")
+    p.add_argument("--headless", action="store_true", help="no viewer (the default)")
+    p.add_argument(
+        "--viewer",
+        action="store_true",
+        help="show the run in MuJoCo's viewer, in real time (where a display "
+        "exists; otherwise one line says so and the run goes on headless)",
+    )
     p.add_argument(
         "--realtime",
         action="store_true",
@@ -69,6 +75,13 @@ def run_controller(argv: list[str] | None = None) -> int:
         print(f"run-controller: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     out = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    viewer = args.viewer and not args.headless
+    if viewer:
+        from sim.live_viewer import display_missing
+
+        if (why := display_missing()) is not None:
+            print(f"run-controller: {why}", file=sys.stderr)
+            viewer = False
     try:
         result = run_scenario(
             scenario,
@@ -77,8 +90,9 @@ def run_controller(argv: list[str] | None = None) -> int:
             not args.no_distance_constraints,
             progress=not args.quiet,
             source=str(resolve_scenario_path(args.scenario)),
-            realtime=args.realtime,
+            realtime=args.realtime or viewer,  # a viewer shows the motion at its own pace
             pin=args.pin,
+            viewer=viewer,
         )
     except ConfigError as exc:  # e.g. a skill or a demo group that is not there
         print(f"run-controller: error: {exc}", file=sys.stderr)

@@ -120,6 +120,7 @@ def run_scenario(
     source: str | None = None,
     realtime: bool = False,
     pin: bool = False,
+    viewer: bool = False,
 ) -> RunResult:
     """Simulate `sc` for its duration with the safety-filtered controller at 1 kHz.
 
@@ -127,10 +128,12 @@ def run_scenario(
     path.replan_period of simulated time while the obstacles move (deterministic). `realtime`:
     each step paced to the wall clock and the re-plans from the planner process, which the loop
     never waits for; `pin` puts the loop on CPU 0 and the planner on CPU 1. `source` names the
-    scenario file in error messages. BLAS and OpenMP run single-threaded meanwhile: their
-    worker threads gain nothing on the loop's small matrices and, on a pinned core, stall it."""
+    scenario file in error messages. `viewer`: MuJoCo's passive viewer shows the run (the
+    caller checks that a display exists, sim.live_viewer). BLAS and OpenMP run single-threaded
+    meanwhile: their worker threads gain nothing on the loop's small matrices and, on a pinned
+    core, stall it."""
     with threadpool_limits(limits=1):
-        return _run(sc, cfg, seed, distance_constraints, progress, source, realtime, pin)
+        return _run(sc, cfg, seed, distance_constraints, progress, source, realtime, pin, viewer)
 
 
 def _run(
@@ -142,6 +145,7 @@ def _run(
     source: str | None,
     realtime: bool,
     pin: bool,
+    viewer: bool = False,
 ) -> RunResult:
     cfg = _with_speed(cfg, sc)
     panda = build_panda_model(cfg)
@@ -150,6 +154,11 @@ def _run(
     scene = build_scene(cfg, obstacles.radius.tolist())
     robot = MujocoPanda(scene)
     robot.set_joint_state(motion.q0)
+    live = None
+    if viewer:
+        from sim.live_viewer import LiveViewer
+
+        live = LiveViewer(robot.model, robot.data)
     ctrl = CartesianController(cfg, panda, sc.safety_margin, distance_constraints)
     ctrl.dyn.update(motion.q0, np.zeros(7))
     ctrl.set_path(motion.path)
@@ -239,12 +248,16 @@ def _run(
             for p, v in info.part_us.items():
                 parts[p][i] = v
             log["cycle_us"][i] = (time.perf_counter() - c0) * 1e6
+            if live is not None:
+                live.step(i)
             if i % 100 == 0:
                 bar.update(100 if i + 100 <= n else n - i)
         bar.close()
     finally:
         if gc_was_enabled:
             gc.enable()
+        if live is not None:
+            live.close()
     for p in PARTS:
         log[f"part_us_{p}"] = parts[p]
     log["obstacle_radius"] = obstacles.radius.copy()

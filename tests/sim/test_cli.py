@@ -8,6 +8,7 @@ import re
 import numpy as np
 
 from sim.cli import run_controller
+from sim.geodesic_setup import PATH_SAMPLES
 
 
 def test_unknown_scenario_exits_2_without_output(tmp_path, capsys):
@@ -80,9 +81,26 @@ def test_geodesic_run_writes_the_planner_figures_and_video(tmp_path, capsys):
     assert {"replans", "replan_ms_p50", "replan_ms_p99", "replan_ms_max", "late_plans"} <= set(p)
     assert p["replans"] >= 2 and p["replan_ms_p50"] > 0  # the first plan and re-plans
     log = np.load(out / "log.npz")
-    assert log["latent_curves"].shape[1:] == (200, 2)
+    assert log["latent_curves"].shape[1:] == (PATH_SAMPLES, 2)
     for name in ("latent", "clearance", "tracking", "torques"):
         assert (out / f"{name}.png").stat().st_size > 10_000
     err = capsys.readouterr().err
     assert (out / "video.mp4").exists() or "no video:" in err
     assert not list(tmp_path.glob(".run.*"))  # no temporary folder left behind
+
+
+def test_viewer_without_a_display_says_so_and_runs_headless(tmp_path, capsys, monkeypatch):
+    from model.config_io import CONFIG_DIR
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    text = (CONFIG_DIR / "scenarios" / "scripted_free.yaml").read_text()
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text(re.sub(r"duration: [0-9.]+", "duration: 0.3", text))
+    out = tmp_path / "run"
+    args = ["--scenario", str(scenario), "--out", str(out), "--quiet", "--viewer", "--no-video"]
+    assert run_controller(args) == 0
+    err = capsys.readouterr().err
+    assert "no display" in err and "without the viewer" in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["control"]["steps"] == 300 and s["control"]["mode"] == "lockstep"  # as without

@@ -71,3 +71,27 @@ def test_pour_hybrid_passes_through_a_third_group(robot_cfg):
           f"the others {[round(1e3 * near[g].min(), 1) for g in others]} mm")  # fmt: skip
     assert first != last
     assert any(near[g].min() < 0.03 for g in others)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1])
+def test_without_the_obstacle_metric_the_qp_holds_the_arm_back_far_more(robot_cfg, seed):
+    """What the learned skill's obstacle metric adds (issue 5): the straight pose interpolation
+    from the same start to the same goal, with the same QP, either fails or has the QP's
+    obstacle barrier bind (hold the arm back) at many times more control steps."""
+    sc = load_scenario("grasp_moving_obstacle")
+    runs = {}
+    for metric in (True, False):
+        path = sc.path.model_copy(update={"obstacle_metric": metric})
+        runs[metric] = run_scenario(sc.model_copy(update={"path": path}), robot_cfg, seed,
+                                    progress=False).summary  # fmt: skip
+    for metric, s in runs.items():
+        print(f"\n{'geodesic' if metric else 'straight'} seed {seed}: success {s['success']}, "
+              f"QP barrier bound at {s['control']['qp_obstacle_active_steps']} steps, braked "
+              f"{s['control']['qp_fallbacks']}, clearance {1e3 * s['min_clearance_m']:.1f} mm, "
+              f"tracking RMS {1e3 * s['tracking_rms_m']:.1f} mm", end="")  # fmt: skip
+    geo, straight = runs[True], runs[False]
+    check_success(geo)
+    bound = geo["control"]["qp_obstacle_active_steps"]
+    assert (not straight["success"]
+            or straight["control"]["qp_obstacle_active_steps"] >= 5 * max(bound, 50))  # fmt: skip
