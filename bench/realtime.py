@@ -13,10 +13,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+from pathlib import Path
 
-from controller.robot_config import load_robot_config
-from sim.run_scenario import run_scenario
-from sim.scenario import load_scenario
+# run as a script, this file's folder comes first on sys.path and bench/planner.py would shadow
+# the `planner` package: look packages up from the project root instead
+_BENCH = Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
+
+from controller.robot_config import load_robot_config  # noqa: E402
+from sim.run_scenario import run_scenario  # noqa: E402
+from sim.scenario import load_scenario  # noqa: E402
 
 
 def _run(name: str, seconds: float, pin: bool, planner: bool) -> dict:

@@ -53,9 +53,28 @@ def rate_while_moving(answer_steps: list[int], obstacle_position: np.ndarray, dt
     return float(np.count_nonzero(answered & moving) / (np.count_nonzero(moving) * dt))
 
 
-def _first_curve(replanner: Replanner) -> list[tuple[int, np.ndarray]]:
-    geo = replanner.geodesic
-    return [] if geo is None else [(0, geo.latent)]
+class CurveLog:
+    """The latent curves of the paths switched in, for the run's figure: at most one per
+    `every` control steps (and the last one), so a long run at 100 re-plans a second keeps
+    about 10 a second, not all of them."""
+
+    def __init__(self, replanner: Replanner, every: int = 100) -> None:
+        self.every = every
+        self._kept: list[tuple[int, np.ndarray]] = []
+        self._latest: tuple[int, np.ndarray] | None = None
+        if replanner.geodesic is not None:
+            self.add(0, replanner.geodesic.latent)
+
+    def add(self, step: int, latent: np.ndarray) -> None:
+        if not self._kept or step - self._kept[-1][0] >= self.every:
+            self._kept.append((step, latent))
+            self._latest = None
+        else:
+            self._latest = (step, latent)
+
+    def items(self) -> list[tuple[int, np.ndarray]]:
+        """(step, latent curve) in order, the last path switched in among them."""
+        return self._kept + ([self._latest] if self._latest is not None else [])
 
 
 class LockstepReplans:
@@ -64,7 +83,7 @@ class LockstepReplans:
     def __init__(self, replanner: Replanner, steps: int) -> None:
         self.replanner, self.steps = replanner, steps
         self.answer_steps: list[int] = []
-        self.curves = _first_curve(replanner)  # (step, latent curve) of each path switched in
+        self.curves = CurveLog(replanner)  # the latent curves of the paths switched in
 
     def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
         cmd = ctrl.timing.last_command
@@ -75,7 +94,7 @@ class LockstepReplans:
         if new is not None:
             ctrl.set_path(new, near=0.0)  # the new path starts at the command
             assert self.replanner.geodesic is not None
-            self.curves.append((i, self.replanner.geodesic.latent))
+            self.curves.add(i, self.replanner.geodesic.latent)
 
     def finish(self) -> dict[str, Any]:
         return _summary(self.replanner.stats, 0, "lockstep")
@@ -91,7 +110,7 @@ class AsyncReplans:
         # this side's copy of the replanner only remembers where the obstacles were when asked
         self.replanner = replanner
         self.first = replanner.stats.ms[:]  # the first plan, made before the process started
-        self.curves = _first_curve(replanner)
+        self.curves = CurveLog(replanner)
         self.proc = PlannerProcess(replanner, cpu)
         self._last_request = -steps
         self.wall_ms: list[float] = []  # request to answer, as the control side saw it
@@ -116,7 +135,7 @@ class AsyncReplans:
             ctrl.set_path(ans.path, near=cmd.s - ans.start_s)  # the new path starts at start_s
             proc.accept(ans)
             if ans.latent is not None:
-                self.curves.append((i, ans.latent))
+                self.curves.add(i, ans.latent)
             if self.replanner.obstacles_moved(obs):  # from the command's place on the new path
                 self._ask(i, *ctrl.timing.progress, obs)
             return

@@ -195,6 +195,9 @@ def _run(
     cycle_start = np.zeros(n)
     tcp_rotation = np.zeros((n, 3, 3))
     parts = {p: np.zeros(n) for p in PARTS}
+    for a in (*log.values(), cycle_start, tcp_rotation, *parts.values()):
+        if a.size:  # every page written now: no first-touch page faults inside the loop
+            a.fill(a.flat[0])
     replaced = sc.replace_path is None
     contacts_now: set[tuple[int, int]] = set()
     collisions = contact_steps = 0
@@ -275,7 +278,7 @@ def _run(
         summary["planner"]["rate_hz_while_moving"] = rate_while_moving(
             replans.answer_steps, log["obstacle_position"], dt
         )
-        log["latent_curve_step"], log["latent_curves"] = thinned_curves(replans.curves)
+        log["latent_curve_step"], log["latent_curves"] = thinned_curves(replans.curves.items())
     if realtime:
         summary["control"].update(realtime_figures(cycle_start, log["cycle_us"], dt))
     summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)

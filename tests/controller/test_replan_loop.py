@@ -1,0 +1,32 @@
+"""The replan loops' bookkeeping: the planner's rate while obstacles move, and the latent
+curves kept for the run's figure (a bounded number, the last one always)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from controller.replan_loop import CurveLog, rate_while_moving
+
+
+def test_curve_log_keeps_one_per_interval_and_the_last():
+    log = CurveLog(SimpleNamespace(geodesic=SimpleNamespace(latent=np.zeros((3, 2)))), every=100)
+    for step in range(1, 1001, 10):  # a switch every 10 steps: 100 of them
+        log.add(step, np.full((3, 2), step, dtype=float))
+    items = log.items()
+    steps = [s for s, _ in items]
+    assert steps[0] == 0 and steps[-1] == 991  # the first plan and the last switch
+    assert np.all(np.diff(steps[:-1]) >= 100) and len(items) <= 12
+    assert all(np.all(c == s) for s, c in items[1:])
+
+
+def test_rate_counts_answers_over_the_moving_steps():
+    n, dt = 1000, 0.001
+    pos = np.zeros((n, 1, 3))
+    pos[200:600, 0, 0] = np.linspace(0.0, 0.4, 400)  # moves at steps 201-599: 399 steps
+    pos[600:, 0, 0] = 0.4
+    answers = list(range(205, 600, 10)) + [700, 800]  # 40 while moving, 2 after
+    assert rate_while_moving(answers, pos, dt) == pytest.approx(40 / (399 * dt))
+    assert rate_while_moving(answers, np.zeros((n, 1, 3)), dt) == 0.0
