@@ -79,12 +79,6 @@ class PathTiming:
     def last_command(self) -> CartesianCommand | None:
         return self._last
 
-    @property
-    def progress(self) -> tuple[float, float]:
-        """(s, s_dot) of the timing on its current path (after `set_path`: the command's
-        projection onto the new path, from which the next step continues)."""
-        return self._s, self._sd
-
     def reset(self) -> None:
         """Forget the path and the command: the next `set_path` starts at s = 0 at rest."""
         self._path = None

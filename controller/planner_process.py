@@ -113,12 +113,16 @@ class PlannerProcess:
         self.answers = 0  # answers received (usable or not)
         self.died = False  # the process ended (or its pipe broke): no more re-plans
 
-    def request(self, s: float, s_dot: float, obstacles: ObstacleState) -> None:
-        """Ask for a re-plan from the command at arc length s of the tracked path."""
+    def request(
+        self, s: float, s_dot: float, obstacles: ObstacleState, based_on: int | None = None
+    ) -> None:
+        """Ask for a re-plan from the command at arc length s of the tracked path (or of the
+        path `based_on`: an answer read but not yet switched in)."""
         if self.died:
             return
+        path_id = self.tracking if based_on is None else based_on
         try:
-            self._conn.send(("plan", self.tracking, s, s_dot, obstacles.position.copy(),
+            self._conn.send(("plan", path_id, s, s_dot, obstacles.position.copy(),
                              obstacles.radius.copy()))  # fmt: skip
         except OSError:  # BrokenPipeError among them: the process is gone
             self.died = True

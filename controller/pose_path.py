@@ -242,11 +242,13 @@ class PosePath:
         limits: TimingLimits,
         *,
         normal_share: float = 0.5,
+        refine: int = 2,
     ) -> PosePath:
         """A smooth curve through dense samples (N, 3) and (N, 4), as one C2 spline piece.
 
         The quaternion signs are made continuous first; s is the scaled arc length of the spline
-        (chord length, refined twice by Gauss quadrature).
+        (chord length, refined `refine` times by Gauss quadrature; once leaves it within about
+        1e-4 of the arc length, which the speed caps, computed from the derivatives, allow for).
         """
         p = _validate_positions(positions, "positions")
         q = _validate_quats(quats, "quats")
@@ -259,7 +261,7 @@ class PosePath:
         p, q = _drop_duplicates(p, q, rho)
         X = np.concatenate([p, q], axis=1)
         s = np.concatenate([[0.0], np.cumsum(_scaled_steps(p, q, rho))])
-        for _ in range(2):  # re-parametrise on the spline's own arc length
+        for _ in range(refine):  # re-parametrise on the spline's own arc length
             cs = CubicSpline(s, X, axis=0, bc_type="not-a-knot")
             h = np.diff(s)
             u = s[:-1, None] + 0.5 * h[:, None] * (_GAUSS_X[None, :] + 1.0)

@@ -102,8 +102,8 @@ class LockstepReplans:
 
 class AsyncReplans:
     """Re-plans from the planner process: poll every step; while the obstacles move (by more
-    than the replanner's `moved`), ask again as soon as an answer is switched in, or, after an
-    answer that was not, once `steps` steps have passed since the last request."""
+    than the replanner's `moved`), ask again as soon as a usable answer is read, or, after one
+    that was not, once `steps` steps have passed since the last request."""
 
     def __init__(self, replanner: Replanner, steps: int, cpu: int | None = None) -> None:
         self.steps = steps
@@ -118,39 +118,44 @@ class AsyncReplans:
         self._pending: PlanAnswer | None = None  # read, to be switched in next step
 
     def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
-        """One control step's share: switch in the answer read last step (and ask again at
-        once), or read an answer, or ask again. Reading (unpickling) and switching (projecting
-        the command onto the new path) each cost about 0.2 ms inside the loop, so they happen
-        in two steps, never one; the join pose lies at least 1 cm ahead, the command moves
-        under 0.3 mm a step."""
+        """One control step's share: switch in the answer read last step, or read an answer
+        (and ask at once for the next plan, from the command's place on the new path), or ask
+        again. Reading (unpickling) and switching (projecting the command onto the new path)
+        each cost about 0.2 ms inside the loop, so they happen in two steps, never one; the join
+        pose lies at least 1 cm ahead, the command moves under 0.3 mm a step."""
         cmd = ctrl.timing.last_command
         if cmd is None:
             return
         proc = self.proc
         if self._pending is not None:
             ans, self._pending = self._pending, None
-            if cmd.s >= ans.join_s:
+            if cmd.s >= ans.join_s:  # (the request based on it will be answered in vain)
                 proc.late += 1
                 return
             ctrl.set_path(ans.path, near=cmd.s - ans.start_s)  # the new path starts at start_s
             proc.accept(ans)
             if ans.latent is not None:
                 self.curves.add(i, ans.latent)
-            if self.replanner.obstacles_moved(obs):  # from the command's place on the new path
-                self._ask(i, *ctrl.timing.progress, obs)
             return
         was = proc.in_flight
         self._pending = proc.poll(cmd.s)
         if was and not proc.in_flight:
             self.wall_ms.append((time.perf_counter() - proc.sent_at) * 1e3)
             self.answer_steps.append(i)
-        if (self._pending is not None or proc.in_flight or i - self._last_request < self.steps
+        ans = self._pending
+        if ans is not None:
+            if self.replanner.obstacles_moved(obs):  # the planner need not wait for the switch
+                self._ask(i, cmd.s - ans.start_s, cmd.s_dot, obs, ans.path_id)
+            return
+        if (proc.in_flight or i - self._last_request < self.steps
                 or not self.replanner.obstacles_moved(obs)):  # fmt: skip
             return
         self._ask(i, cmd.s, cmd.s_dot, obs)
 
-    def _ask(self, i: int, s: float, s_dot: float, obs: ObstacleState) -> None:
-        self.proc.request(s, s_dot, obs)
+    def _ask(
+        self, i: int, s: float, s_dot: float, obs: ObstacleState, based_on: int | None = None
+    ) -> None:
+        self.proc.request(s, s_dot, obs, based_on)
         self.replanner.remember(obs)
         self._last_request = i
 

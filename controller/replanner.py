@@ -43,7 +43,7 @@ class ReplanSettings:
     min_lead: float = 0.01  # scaled arc length: join at least this far ahead
     blend: float = 0.05  # m: the decoder's end offsets fade out over this arc length
     finish: float = 0.05  # scaled arc length: no re-plans this close to the goal
-    moved: float = 0.0005  # m: an obstacle that moved less than this since the last plan has not
+    moved: float = 0.0001  # m: an obstacle that moved less than this since the last plan has not
     spacing: float = 0.01  # scaled arc length between the samples a path is fitted through
 
 
@@ -254,7 +254,7 @@ class Replanner:
         arc = np.r_[0.0, np.cumsum(step)]
         grid = np.arange(0.0, arc[-1], self.settings.spacing)
         keep = np.unique(np.r_[np.arange(dense), np.searchsorted(arc, grid), len(p) - 1])
-        path = PosePath.from_samples(p[keep], q[keep], self.limits)
+        path = PosePath.from_samples(p[keep], q[keep], self.limits, refine=1)  # in the 10 ms
         self.path, self.geodesic = path, geo
         return path
 
