@@ -3,7 +3,8 @@ in its own process, and print the deadline and planner figures, beside a baselin
 scenario without the planner (the straight pose interpolation, the same QP) to show what the
 planner process costs the control loop.
 
-    python bench/realtime.py [--scenario pour_dynamic] [--seconds 20] [--no-pin] [--json FILE]
+    python bench/realtime.py [--scenario pour_dynamic] [--seconds 20] [--repeat N] [--no-pin]
+                             [--json FILE]
 
 Goals: control cycles (re-plan poll, control step, MuJoCo step) over 1 ms <= 0.5%, no gap between
 control steps over 5 ms, the planner answering >= 100 times a second while obstacles move.
@@ -21,6 +22,8 @@ from pathlib import Path
 _BENCH = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 
+import numpy as np  # noqa: E402
+
 from controller.robot_config import load_robot_config  # noqa: E402
 from sim.run_scenario import run_scenario  # noqa: E402
 from sim.scenario import load_scenario  # noqa: E402
@@ -33,41 +36,69 @@ def _run(name: str, seconds: float, pin: bool, planner: bool) -> dict:
     return run_scenario(sc, load_robot_config(), 0, progress=False, realtime=True, pin=pin).summary
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scenario", default="pour_dynamic")
-    ap.add_argument("--seconds", type=float, default=20.0)
-    ap.add_argument("--no-pin", action="store_true", help="let the OS place both processes")
-    ap.add_argument("--json", default=None, help="write the figures to this file")
-    args = ap.parse_args()
-    pin = not args.no_pin
-    runs = {"with planner": _run(args.scenario, args.seconds, pin, True),
-            "baseline (no planner)": _run(args.scenario, args.seconds, pin, False)}  # fmt: skip
-    print(f"{args.scenario}, {args.seconds:.0f} s paced to the wall clock, pinned: {pin}")
-    for label, s in runs.items():
+def _figures(run: dict) -> dict:
+    """The JSON figures of one pair of runs (with the planner, and the baseline's overruns)."""
+    c, p = run["with planner"]["control"], run["with planner"]["planner"]
+    base = run["baseline (no planner)"]["control"]
+    return {"cycle_overrun_share": c["cycle_overrun_share"], "max_gap_ms": c["max_gap_ms"],
+            "cycle_us_p50": c["cycle_us_p50"], "cycle_us_p99": c["cycle_us_p99"],
+            "cycle_us_max": c["cycle_us_max"],
+            "planner_rate_hz_while_moving": p["rate_hz_while_moving"],
+            "replan_ms_p50": p["replan_ms_p50"], "replan_ms_p99": p["replan_ms_p99"],
+            "replan_ms_max": p["replan_ms_max"], "late_plans": p["late_plans"],
+            "baseline_cycle_overrun_share": base["cycle_overrun_share"],
+            "baseline_max_gap_ms": base["max_gap_ms"]}  # fmt: skip
+
+
+def _print(run: dict) -> None:
+    for label, s in run.items():
         c = s["control"]
         print(f"  {label:22s} cycle us p50 {c['cycle_us_p50']:6.0f} p99 {c['cycle_us_p99']:6.0f} "
               f"max {c['cycle_us_max']:7.0f}; over 1 ms {100 * c['cycle_overrun_share']:.2f}% "
               f"(goal <= 0.5%); largest gap {c['max_gap_ms']:.1f} ms (goal <= 5); "
               f"success {s['success']}")  # fmt: skip
-    p = runs["with planner"]["planner"]
+    p = run["with planner"]["planner"]
     print(f"  planner: {p['replans']} plans, replan ms p50 {p['replan_ms_p50']:.1f} p99 "
           f"{p['replan_ms_p99']:.1f} max {p['replan_ms_max']:.1f}; answered "
           f"{p['rate_hz_while_moving']:.0f} /s while obstacles move (goal >= 100); late "
           f"{p['late_plans']}")  # fmt: skip
-    base = runs["baseline (no planner)"]["control"]["cycle_overrun_share"]
-    mine = runs["with planner"]["control"]["cycle_overrun_share"]
-    print(f"  overrun share with / without the planner process: {mine:.4f} / {base:.4f}")
+    f = _figures(run)
+    print(f"  overrun share with / without the planner process: {f['cycle_overrun_share']:.4f} / "
+          f"{f['baseline_cycle_overrun_share']:.4f}")  # fmt: skip
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default="pour_dynamic")
+    ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="pairs of runs; the JSON holds each run's figures and their medians "
+                         "(a shared VM's speed varies from minute to minute)")  # fmt: skip
+    ap.add_argument("--no-pin", action="store_true", help="let the OS place both processes")
+    ap.add_argument("--json", default=None, help="write the figures to this file")
+    args = ap.parse_args()
+    if args.repeat < 1:
+        ap.error(f"--repeat: must be at least 1 (got {args.repeat})")
+    pin = not args.no_pin
+    print(f"{args.scenario}, {args.seconds:.0f} s paced to the wall clock, pinned: {pin}")
+    figures = []
+    for k in range(args.repeat):
+        run = {"with planner": _run(args.scenario, args.seconds, pin, True),
+               "baseline (no planner)": _run(args.scenario, args.seconds, pin, False)}  # fmt: skip
+        if args.repeat > 1:
+            print(f" run {k + 1} of {args.repeat}")
+        _print(run)
+        figures.append(_figures(run))
+    median = {key: float(np.median([f[key] for f in figures])) for key in figures[0]}
+    if args.repeat > 1:
+        print(f" median of {args.repeat}: over 1 ms {100 * median['cycle_overrun_share']:.2f}% "
+              f"(baseline {100 * median['baseline_cycle_overrun_share']:.2f}%), largest gap "
+              f"{median['max_gap_ms']:.1f} ms (baseline {median['baseline_max_gap_ms']:.1f}), "
+              f"{median['planner_rate_hz_while_moving']:.0f} answers/s, replan p99 "
+              f"{median['replan_ms_p99']:.1f} ms")  # fmt: skip
     if args.json:
-        c = runs["with planner"]["control"]
         out = {"scenario": args.scenario, "seconds": args.seconds, "pinned": pin,
-               "cycle_overrun_share": c["cycle_overrun_share"], "max_gap_ms": c["max_gap_ms"],
-               "cycle_us_p50": c["cycle_us_p50"], "cycle_us_p99": c["cycle_us_p99"],
-               "cycle_us_max": c["cycle_us_max"],
-               "planner_rate_hz_while_moving": p["rate_hz_while_moving"],
-               "replan_ms_p50": p["replan_ms_p50"], "replan_ms_p99": p["replan_ms_p99"],
-               "replan_ms_max": p["replan_ms_max"], "late_plans": p["late_plans"],
-               "baseline_cycle_overrun_share": base}  # fmt: skip
+               "repeat": args.repeat, **median, "runs": figures}  # fmt: skip
         with open(args.json, "w") as f:
             json.dump(out, f, indent=2)
 
