@@ -23,7 +23,10 @@ def test_realtime_pinned_run_keeps_its_deadline(robot_cfg):
           f"obstacle moves, replan p99 {p['replan_ms_p99']:.1f} ms, late "
           f"{p['late_plans']}")  # fmt: skip
     assert c["steps"] == 9000 and c["mode"] == "realtime" and p["mode"] == "realtime"
-    assert c["cycle_overrun_share"] <= 0.05
+    # loose: on this shared VM one run's overrun share ranged 0.2-6% (bench/realtime.py --repeat
+    # gives the figures); a loop that were not paced, or waited for the planner, fails it
+    assert c["cycle_overrun_share"] <= 0.15
+    assert c["cycle_us_p50"] < 1000.0
     assert c["max_gap_ms"] <= 50.0
     assert p["answers"] >= 20 and p["rate_hz_while_moving"] >= 10.0  # measured 19-20/s
     assert s["collisions"] == 0
