@@ -22,7 +22,7 @@ from scipy.interpolate import PchipInterpolator
 from planner.ambient import Sphere
 from planner.curve_length import pair_lengths, segment_lengths
 from planner.graph_search import astar
-from planner.latent_graph import CUT_FACTOR, LatentGraph
+from planner.latent_graph import CUT_FACTOR, LatentGraph, check_obstacles
 from planner.numpy_vae import Decoded, NumpyVAE
 
 # the shortcut's candidate runs, in nodes (planner.geodesic.GeodesicPlanner._shortcut)
@@ -88,14 +88,7 @@ class GeodesicPlanner:
         """The obstacles of the following queries (planner.latent_graph.LatentGraph). Each
         graph is re-weighted when a query first searches it (a re-plan that stays in its
         half-plane re-weights one graph, not both)."""
-        if not (clearance >= 0 and np.isfinite(clearance)):
-            raise ValueError(f"clearance must be non-negative (got {clearance})")
-        for sp in spheres:
-            if len(sp.centre) != self.vae.position_dim:
-                raise ValueError(
-                    f"obstacle centre has {len(sp.centre)} values, the model's positions "
-                    f"{self.vae.position_dim}"
-                )
+        check_obstacles(spheres, clearance, self.vae.position_dim)
         self._obstacles = (tuple(spheres), bool(hard), float(clearance))
         self._stale = [True] * len(self._graphs)
 

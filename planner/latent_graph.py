@@ -44,6 +44,18 @@ FINE = 2  # the interpolation grid (LatentGraph.interpolate): this many steps pe
 DECODE_CHUNK = 4096  # decoder batch while building it (the RBF distances: B x 500 values)
 
 
+def check_obstacles(spheres: Sequence[Sphere], clearance: float, position_dim: int) -> None:
+    """ValueError (one line) for a negative or non-finite clearance or a centre of the wrong
+    size."""
+    if not (clearance >= 0 and np.isfinite(clearance)):
+        raise ValueError(f"clearance must be non-negative (got {clearance})")
+    for sp in spheres:
+        if len(sp.centre) != position_dim:
+            raise ValueError(
+                f"obstacle centre has {len(sp.centre)} values, the model's positions {position_dim}"
+            )
+
+
 class LatentGraph:
     """Nodes, edges, weights (CSR, both directions) and the obstacle re-weighting."""
 
@@ -131,14 +143,7 @@ class LatentGraph:
         is cut at every edge whose end nodes or midpoint decode to within the radius plus
         CUT_FACTOR x clearance of a centre, so that the smooth curve between them keeps it too
         (GeodesicPlanner checks)."""
-        if not (clearance >= 0 and np.isfinite(clearance)):
-            raise ValueError(f"clearance must be non-negative (got {clearance})")
-        for sp in spheres:
-            if len(sp.centre) != self.vae.position_dim:
-                raise ValueError(
-                    f"obstacle centre has {len(sp.centre)} values, the model's positions "
-                    f"{self.vae.position_dim}"
-                )
+        check_obstacles(spheres, clearance, self.vae.position_dim)
         centres, scale, eta = sphere_arrays(tuple(spheres), self.vae.position_dim)
         reach2 = np.array([sp.influence_radius() ** 2 for sp in spheres], dtype=float)
         if self._cut is not None:  # the previous call's hard cuts: restore those edges first

@@ -233,13 +233,18 @@ def test_from_samples_accepts_sign_flips() -> None:
 
 
 # ----------------------------------------------------------------------------- projection
-@pytest.mark.parametrize("kind", ["waypoints", "samples"])
-def test_project_inverts_evaluate(kind: str) -> None:
-    path = (
+def example_path(kind: str) -> PosePath:
+    """The zig-zag through waypoints, or the arc through samples."""
+    return (
         PosePath.from_waypoints(zigzag(), LIM)
         if kind == "waypoints"
         else PosePath.from_samples(*arc(), LIM)
     )
+
+
+@pytest.mark.parametrize("kind", ["waypoints", "samples"])
+def test_project_inverts_evaluate(kind: str) -> None:
+    path = example_path(kind)
     rng = np.random.default_rng(4)
     for s in np.concatenate([[0.0, path.length, *path.stops], rng.uniform(0, path.length, 60)]):
         p, q, *_ = path.evaluate(s)
@@ -249,11 +254,7 @@ def test_project_inverts_evaluate(kind: str) -> None:
 
 @pytest.mark.parametrize("kind", ["waypoints", "samples"])
 def test_project_from_a_guess(kind: str) -> None:
-    path = (
-        PosePath.from_waypoints(zigzag(), LIM)
-        if kind == "waypoints"
-        else PosePath.from_samples(*arc(), LIM)
-    )
+    path = example_path(kind)
     rng = np.random.default_rng(5)
     for s in rng.uniform(0, path.length, 40):
         p, q, *_ = path.evaluate(s)
@@ -268,7 +269,7 @@ def test_project_from_a_guess(kind: str) -> None:
 def test_pickled_path_is_the_same_path() -> None:
     import pickle
 
-    for path in (PosePath.from_waypoints(zigzag(), LIM), PosePath.from_samples(*arc(), LIM)):
+    for path in (example_path("waypoints"), example_path("samples")):
         back = pickle.loads(pickle.dumps(path))
         assert back.length == path.length and back.stops == path.stops
         for s in np.linspace(0.0, path.length, 23):
