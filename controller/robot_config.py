@@ -87,7 +87,7 @@ class RobotConfig(StrictModel):
     impedance: ImpedanceGains = ImpedanceGains()
     timing: TimingLimits = TimingLimits()
     qp: QPConfig = QPConfig()
-    capsules: tuple[Capsule, ...]
+    capsules: tuple[Capsule, ...] = Field(min_length=1)
 
     @field_validator("joint_names")
     @classmethod

@@ -60,6 +60,9 @@ def build_panda_model(cfg: RobotConfig) -> PandaModel:
     if not model.existFrame(cfg.tcp_frame):
         raise ValueError(f"robot config: tcp_frame {cfg.tcp_frame!r} is not a URDF frame")
     links = {name: model.getFrameId(name) for name in ARM_LINKS}
+    for i, c in enumerate(cfg.capsules):
+        if c.link not in links:
+            raise ValueError(f"robot config: capsules[{i}].link: {c.link!r} is not an arm link")
     return PandaModel(
         model=model, tcp_frame_id=model.getFrameId(cfg.tcp_frame), link_frame_ids=links
     )

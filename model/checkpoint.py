@@ -107,8 +107,17 @@ def _read(path: Path) -> dict[str, Any]:
         raise CheckpointError(f"{path}: truncated or empty checkpoint ({len(head)} bytes)")
     if head != b"PK\x03\x04":  # torch.save writes a zip archive
         raise CheckpointError(f"{path}: not a torch checkpoint (no zip archive header)")
-    if not zipfile.is_zipfile(path):
-        raise CheckpointError(f"{path}: truncated or corrupt checkpoint (zip archive incomplete)")
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = z.namelist()
+    except (zipfile.BadZipFile, OSError, ValueError):
+        raise CheckpointError(
+            f"{path}: truncated or corrupt checkpoint (zip archive incomplete)"
+        ) from None
+    if not any(n.endswith("/data.pkl") for n in names):
+        raise CheckpointError(
+            f"{path}: not a geoskill checkpoint (a zip archive but no torch.save file)"
+        )
     try:
         data = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:
@@ -135,6 +144,11 @@ def load_checkpoint(path: Path | str) -> tuple[GeoVAE, SkillConfig, dict[str, An
             f"{path}: incompatible checkpoint format_version {version!r} "
             f"(this code reads version {FORMAT_VERSION}); retrain or convert it"
         )
+    for key in ("arch", "state_dict", "skill_config", "report"):
+        if not isinstance(data[key], dict):
+            raise CheckpointError(
+                f"{path}: damaged checkpoint ({key} is a {type(data[key]).__name__}, not a dict)"
+            )
     arch, state = data["arch"], data["state_dict"]
     bad_arch = [k for k in ARCH_KEYS if k not in arch]
     bad_state = [k for k in REQUIRED_STATE if k not in state]
@@ -156,6 +170,9 @@ def load_checkpoint(path: Path | str) -> tuple[GeoVAE, SkillConfig, dict[str, An
         model.load_state_dict(state, strict=True)
     except Exception as exc:
         raise CheckpointError(f"{path}: damaged checkpoint ({_first_line(exc)})") from None
+    bad = next((k for k, v in model.state_dict().items() if not torch.isfinite(v).all()), None)
+    if bad is not None:
+        raise CheckpointError(f"{path}: damaged checkpoint (state_dict.{bad} is not finite)")
     for p in model.parameters():
         p.requires_grad_(False)
     model.eval()

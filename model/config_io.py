@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import math
+import re
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -17,6 +19,24 @@ CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
 
 class ConfigError(ValueError):
     """A configuration file or value is unusable; the message is one line for the user."""
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader reading YAML 1.2 floats: `1e-8` and `1.0e4` are numbers, not strings."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
 
 
 class StrictModel(BaseModel):
@@ -58,10 +78,12 @@ def read_yaml(path: Path) -> dict[str, Any]:
         text = path.read_text()
     except FileNotFoundError:
         raise ConfigError(f"{path}: file not found") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a UTF-8 text file") from None
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_Loader)  # a SafeLoader: builds no objects
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
@@ -73,20 +95,28 @@ def read_yaml(path: Path) -> dict[str, Any]:
 
 
 def validate(data: dict[str, Any], cls: type[T], source: str) -> T:
-    """Validate `data` into `cls`; the error names `source`, the first bad key and the reason."""
+    """Validate `data` into `cls`; the error names `source`, the first bad key and the reason.
+
+    Strictly, as if the YAML were JSON: a number must be a number (not `true` or `"0.5"`), an
+    integer an integer; lists may stand for tuples."""
     bad = _first_nonfinite(data)
     if bad is not None:
         raise ConfigError(f"{source}: {_key_path(bad)}: must be a finite number (got NaN or inf)")
     try:
-        return cls.model_validate(data)
+        text = json.dumps(data)
+    except (TypeError, ValueError) as exc:  # e.g. a YAML date or a non-string mapping key
+        raise ConfigError(f"{source}: unsupported value ({exc})") from None
+    try:
+        return cls.model_validate_json(text, strict=True)
     except ValidationError as exc:
         errors = exc.errors()
         # an unknown key first: a typo in a key name also shows up as a missing required key
         err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-        msg = err["msg"]
+        msg = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
-        raise ConfigError(f"{source}: {_key_path(tuple(err['loc']))}: {msg}") from None
+        where = f"{_key_path(tuple(err['loc']))}: " if err["loc"] else ""
+        raise ConfigError(f"{source}: {where}{msg}") from None
 
 
 def load_config(path: Path | str, cls: type[T]) -> T:

@@ -8,6 +8,7 @@ P=3, Q=4 (w,x,y,z) for the robot; P=2, Q=3 for the toy. Quaternion signs are kep
 from __future__ import annotations
 
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -63,24 +64,40 @@ class DemoDataset:
         return self
 
 
+def _read_array(f, key: str, integer: bool, source: Path) -> np.ndarray:
+    """One array of the file: real numbers (`integer`: whole numbers, one per row)."""
+    a = np.asarray(f[key])
+    if a.dtype.kind not in "iuf":
+        raise DatasetError(f"{source}: {key}: expected real numbers, got dtype {a.dtype}")
+    if not integer:
+        return a.astype(float)
+    if a.ndim != 1:
+        raise DatasetError(f"{source}: {key}: expected a 1-D array, got shape {a.shape}")
+    if a.dtype.kind == "f" and not np.all(np.isfinite(a) & (a == np.round(a))):
+        raise DatasetError(f"{source}: {key}: expected whole numbers (an index per row)")
+    return a.astype(np.int64)
+
+
 def load_dataset(path: Path | str) -> DemoDataset:
     """Read and check a dataset file."""
     path = Path(path)
     try:
         with np.load(path, allow_pickle=False) as f:
+            if not hasattr(f, "files"):  # a bare .npy array, not an archive of named arrays
+                raise DatasetError(f"{path}: not a .npz dataset (a single array)")
             missing = [k for k in REQUIRED if k not in f.files]
             if missing:
                 raise DatasetError(f"{path}: {missing[0]}: missing key")
             ds = DemoDataset(
-                position=np.asarray(f["position"], dtype=float),
-                orientation=np.asarray(f["orientation"], dtype=float),
-                demo=np.asarray(f["demo"]).astype(np.int64),
-                time=np.asarray(f["time"], dtype=float),
-                group=np.asarray(f["group"]).astype(np.int64) if "group" in f.files else None,
+                position=_read_array(f, "position", False, path),
+                orientation=_read_array(f, "orientation", False, path),
+                demo=_read_array(f, "demo", True, path),
+                time=_read_array(f, "time", False, path),
+                group=_read_array(f, "group", True, path) if "group" in f.files else None,
             )
     except FileNotFoundError:
         raise DatasetError(f"{path}: file not found") from None
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
         if isinstance(exc, DatasetError):
             raise
         raise DatasetError(f"{path}: not a readable .npz dataset ({exc})") from None

@@ -61,9 +61,14 @@ class SkillConfig(StrictModel):
 SKILL_DIR = CONFIG_DIR / "skills"
 
 
-def load_skill(name_or_path: str) -> SkillConfig:
-    """A skill by name (`configs/skills/<name>.yaml`) or by file path."""
+def skill_path(name_or_path: str) -> Path:
+    """The file of a skill given by name (`configs/skills/<name>.yaml`) or by file path."""
     p = Path(name_or_path)
     if p.suffix not in (".yaml", ".yml") and not p.exists():
         p = SKILL_DIR / f"{name_or_path}.yaml"
-    return load_config(p, SkillConfig)
+    return p
+
+
+def load_skill(name_or_path: str) -> SkillConfig:
+    """A skill by name (`configs/skills/<name>.yaml`) or by file path."""
+    return load_config(skill_path(name_or_path), SkillConfig)

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 from model.config_io import ConfigError
-from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser
+from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser, output_problem
 
 
 def _run_controller_parser() -> argparse.ArgumentParser:
@@ -59,6 +59,8 @@ def _run_controller_parser() -> argparse.ArgumentParser:
 def run_controller(argv: list[str] | None = None) -> int:
     args = _run_controller_parser().parse_args(argv)
     from controller.robot_config import load_robot_config
+    from model.config_io import CONFIG_DIR
+    from sim.run_checks import check_robot, check_scenario
     from sim.run_output import write_run
     from sim.run_scenario import run_scenario
     from sim.scenario import load_scenario, resolve_scenario_path, with_groups
@@ -69,8 +71,12 @@ def run_controller(argv: list[str] | None = None) -> int:
         for flag, v in (("--from-group", args.from_group), ("--to-group", args.to_group)):
             if v is not None and v < 0:
                 raise ConfigError(f"{flag}: must be a non-negative integer (got {v})")
+        if args.out is not None and (why := output_problem("--out", args.out, folder=True)):
+            raise ConfigError(why)
         scenario = with_groups(load_scenario(args.scenario), args.from_group, args.to_group)
         cfg = load_robot_config(args.robot)
+        check_robot(cfg, str(args.robot or CONFIG_DIR / "robot.yaml"))
+        check_scenario(scenario, cfg, str(resolve_scenario_path(args.scenario)))
     except ConfigError as exc:
         print(f"run-controller: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -101,8 +107,12 @@ def run_controller(argv: list[str] | None = None) -> int:
         print(f"run-controller: error: {args.scenario}: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     video = not args.no_video
-    write_run(out, result.summary, result.log,
-              lambda folder: _extras(folder, result, cfg, video, args.robot))  # fmt: skip
+    try:
+        write_run(out, result.summary, result.log,
+                  lambda folder: _extras(folder, result, cfg, video, args.robot))  # fmt: skip
+    except OSError as exc:
+        print(f"run-controller: error: --out: {out}: cannot write ({exc})", file=sys.stderr)
+        return EXIT_BAD_INPUT
     s = result.summary
     c = s["control"]
     print(
@@ -183,28 +193,40 @@ def toy_demos(argv: list[str]) -> int:
     p.add_argument("--robot", type=Path, default=None, help="ignored (no robot in the toy)")
     args = p.parse_args(argv)
     from model.dataset import save_dataset
-    from model.skill_config import load_skill
+    from model.skill_config import load_skill, skill_path
     from model.toy_data import toy_jc_dataset
+    from sim.demo_config import toy_demo_spec
 
-    if args.out.suffix != ".npz":
-        print(f"geoskill demos: error: --out: {args.out}: must end in .npz", file=sys.stderr)
+    try:
+        if args.seed < 0:
+            raise ConfigError(f"--seed: must be a non-negative integer (got {args.seed})")
+        if why := output_problem("--out", args.out, ".npz"):
+            raise ConfigError(why)
+        spec = toy_demo_spec(load_skill(args.skill), str(skill_path(args.skill)))
+        ds = toy_jc_dataset(args.seed, spec.count, spec.points)
+    except ConfigError as exc:
+        print(f"geoskill demos: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    demos = load_skill(args.skill).demos
-    ds = toy_jc_dataset(args.seed, int(demos.get("count", 7)), int(demos.get("points", 100)))
-    save_dataset(args.out, ds)
+    try:
+        save_dataset(args.out, ds)
+    except OSError as exc:
+        print(f"geoskill demos: error: --out: {args.out}: cannot write ({exc})", file=sys.stderr)
+        return EXIT_BAD_INPUT
     print(f"{args.skill}: {ds.n_demos} demos, {len(ds.demo)} rows -> {args.out}")
     return 0
 
 
 def geoskill(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if not argv or argv[0] in ("-h", "--help") or argv[0] not in COMMANDS:
+    if argv and argv[0] in ("-h", "--help"):
         lines = "\n".join(f"  {k:8s} {v}" for k, v in COMMANDS.items())
-        out = sys.stdout if argv and argv[0] in ("-h", "--help") else sys.stderr
-        if argv and argv[0] not in ("-h", "--help"):
-            print(f"geoskill: error: unknown command {argv[0]!r}", file=out)
-        print(f"usage: geoskill COMMAND [options]\ncommands:\n{lines}", file=out)
-        return 0 if out is sys.stdout else EXIT_BAD_INPUT
+        print(f"usage: geoskill COMMAND [options]\ncommands:\n{lines}")
+        return 0
+    if not argv or argv[0] not in COMMANDS:
+        what = f"unknown command {argv[0]!r}" if argv else "a command is needed"
+        print(f"geoskill: error: {what} (one of {', '.join(COMMANDS)}; geoskill --help says more)",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_BAD_INPUT
     command, rest = argv[0], argv[1:]
     if command == "run":
         return run_controller(rest)

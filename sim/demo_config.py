@@ -336,3 +336,21 @@ def _cross_check(scene: SceneSpec, demos: DemoSpec, source: str) -> None:
                 f"{source}: demos.grasp.height: {h} m does not fit can {can.name!r} of height "
                 f"{can.height} m (need {0.3 * can.height:.3f} to {can.height - 0.02:.3f})"
             )
+
+
+class ToyDemos(StrictModel):
+    """`demos` of the analytic toy skill (toy_jc): how many J/C curves, how many points each."""
+
+    type: Literal["analytic_jc"]
+    count: Annotated[int, Field(ge=1, le=1000)] = 7
+    points: Annotated[int, Field(ge=2, le=100_000)] = 100
+
+
+def toy_demo_spec(skill: SkillConfig, source: str) -> ToyDemos:
+    """Validate the toy skill's `demos` (ConfigError naming file, key, reason)."""
+    parts = validate({"demos": skill.demos}, _ToyParts, source)
+    return parts.demos
+
+
+class _ToyParts(StrictModel):
+    demos: ToyDemos

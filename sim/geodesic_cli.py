@@ -13,13 +13,18 @@ and the reason, exit code 2, and no output file.
 from __future__ import annotations
 
 import math
+import re
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser
+from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser, output_problem
 from sim.model_cli import PRETRAINED_DIR
+
+# a decimal number (nan and inf are read, to be refused as not finite); no `1_0`, no other digits
+NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)", re.I | re.A)
+MAX_SAMPLES = 100_000
 
 
 class ArgumentError(ValueError):
@@ -27,15 +32,32 @@ class ArgumentError(ValueError):
 
 
 def _numbers(arg: str, text: str, count: int | None = None) -> np.ndarray:
-    try:
-        values = np.array([float(v) for v in text.replace(" ", "").split(",") if v != ""])
-    except ValueError:
-        raise ArgumentError(f"{arg}: {text!r} is not a comma-separated list of numbers") from None
+    items = [v.strip() for v in text.split(",")]
+    if items == [""]:
+        items = []
+    for v in items:
+        if not NUMBER.fullmatch(v):
+            what = "an empty value" if v == "" else f"{v!r} is not a number"
+            raise ArgumentError(f"{arg}: {text!r}: {what} (expected comma-separated numbers)")
+    values = np.array([float(v) for v in items])
     if count is not None and len(values) != count:
         raise ArgumentError(f"{arg}: needs {count} values, got {len(values)} ({text!r})")
     if not np.all(np.isfinite(values)):
         raise ArgumentError(f"{arg}: values must be finite ({text!r})")
     return values
+
+
+def _pose(arg: str, text: str, P: int, Q: int) -> np.ndarray:
+    """A pose argument: P + Q numbers, a unit quaternion, inside the workspace (robot skills)."""
+    from sim.pose_checks import workspace_problem
+
+    v = _numbers(arg, text, P + Q)
+    n = float(np.linalg.norm(v[P:]))
+    if abs(n - 1.0) > 1e-3:
+        raise ArgumentError(f"{arg}: the quaternion must have unit length (norm {n:.4g})")
+    if P == 3 and (why := workspace_problem(v[:3])) is not None:
+        raise ArgumentError(f"{arg}: {why}")
+    return v
 
 
 def geodesic_main(argv: list[str] | None = None) -> int:
@@ -66,30 +88,32 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     from model.checkpoint import CheckpointError, load_checkpoint
 
     try:
-        if args.out.suffix != ".npz":
-            raise ArgumentError(f"--out: {args.out}: must end in .npz")
-        if args.plot is not None and args.plot.suffix != ".png":
-            raise ArgumentError(f"--plot: {args.plot}: must end in .png")
+        if why := output_problem("--out", args.out, ".npz"):
+            raise ArgumentError(why)
+        if args.plot is not None and (why := output_problem("--plot", args.plot, ".png")):
+            raise ArgumentError(why)
         if not 10 <= args.grid <= 1000:
             raise ArgumentError(f"--grid: must be between 10 and 1000 (got {args.grid})")
         if not (args.clearance >= 0 and math.isfinite(args.clearance)):
             raise ArgumentError(f"--clearance: must be non-negative (got {args.clearance})")
-        if args.samples < 2:
-            raise ArgumentError(f"--samples: must be at least 2 (got {args.samples})")
+        if not 2 <= args.samples <= MAX_SAMPLES:
+            raise ArgumentError(
+                f"--samples: must be between 2 and {MAX_SAMPLES} (got {args.samples})"
+            )
         model, skill, _ = load_checkpoint(args.model)
         P, Q = model.position_dim, model.orientation_dim
-        start = _numbers("--start", args.start, P + Q)
-        goal = _numbers("--goal", args.goal, P + Q)
-        via = [_numbers("--via", v, P + Q) for v in args.via]
+        start = _pose("--start", args.start, P, Q)
+        goal = _pose("--goal", args.goal, P, Q)
+        via = [_pose("--via", v, P, Q) for v in args.via]
         spheres = [_sphere(o, P) for o in args.obstacle]
+        vae = _on_manifold(model, [("--start", start), ("--goal", goal),
+                                   *(("--via", v) for v in via)])  # fmt: skip
     except (ArgumentError, CheckpointError) as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     from planner.geodesic import GeodesicPlanner, PlanningError
     from planner.latent_graph import LatentGraph
-    from planner.numpy_vae import NumpyVAE
 
-    vae = NumpyVAE(model)
     planner = GeodesicPlanner(vae, LatentGraph(vae, size=args.grid), samples=args.samples,
                               mirror=LatentGraph(vae, size=args.grid, half=-1))  # fmt: skip
     planner.set_obstacles(spheres, hard=args.hard, clearance=args.clearance)
@@ -100,14 +124,30 @@ def geodesic_main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     for w in geo.warnings:
         print(f"{prog}: warning: {w}", file=sys.stderr)
-    _write_path(args.out, geo)
     msg = (f"wrote {args.out}: {len(geo.position)} poses, TCP path {geo.arc_length[-1]:.3f} m, "
            f"Riemannian length {geo.length:.3f}")  # fmt: skip
-    if args.plot is not None:
-        _plot(args.plot, model, skill.name, geo.latent, spheres)
-        msg += f"; figure {args.plot}"
+    try:
+        if args.plot is not None:  # the figure first: a failed figure leaves no path file
+            _plot(args.plot, model, skill.name, geo.latent, spheres)
+            msg += f"; figure {args.plot}"
+        _write_path(args.out, geo)
+    except OSError as exc:
+        print(f"{prog}: error: cannot write the output ({exc})", file=sys.stderr)
+        return EXIT_BAD_INPUT
     print(msg)
     return 0
+
+
+def _on_manifold(model, poses: list[tuple[str, np.ndarray]]):
+    """The model's NumpyVAE, once no pose is far off its learned manifold (ArgumentError)."""
+    from planner.numpy_vae import NumpyVAE
+    from sim.pose_checks import manifold_problem
+
+    vae = NumpyVAE(model)
+    for arg, pose in poses:
+        if (why := manifold_problem(vae, pose)) is not None:
+            raise ArgumentError(f"{arg}: {why}")
+    return vae
 
 
 def _sphere(text: str, P: int):

@@ -15,6 +15,7 @@ from planner.graph_search import warm_up
 from planner.latent_graph import LatentGraph
 from planner.numpy_vae import NumpyVAE
 from sim.model_cli import PRETRAINED_DIR
+from sim.pose_checks import manifold_problem
 from sim.scenario import GeodesicPath, PoseRef, Scenario
 
 PATH_SAMPLES = 100  # decoded poses per geodesic (1-2.5 cm apart on the skills' motions)
@@ -64,8 +65,11 @@ def skill_planner(sc: Scenario, source: str) -> SkillPlanner:
     ds = load_dataset(PRETRAINED_DIR / f"{sc.skill}.npz")
     start = resolve_pose(sc.path.start, ds, f"{source}: path.start")
     goal = resolve_pose(sc.path.goal, ds, f"{source}: path.goal")
-    warm_up()
     vae = NumpyVAE(model)
+    for end, pose in (("start", start), ("goal", goal)):
+        if (why := manifold_problem(vae, pose)) is not None:
+            raise ConfigError(f"{source}: path.{end}: {why}")
+    warm_up()
     planner = GeodesicPlanner(vae, LatentGraph(vae), samples=PATH_SAMPLES,
                               mirror=LatentGraph(vae, half=-1))  # fmt: skip
     seed = skill.demos.get("ik_seed") if isinstance(skill.demos, dict) else None

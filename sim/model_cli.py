@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser
+from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser, output_problem
 
 PRETRAINED_DIR = Path(__file__).resolve().parents[1] / "model" / "pretrained"
 
@@ -41,8 +41,10 @@ def train_main(argv: list[str] | None = None) -> int:
     prog = "geoskill train"
     if args.epochs is not None and args.epochs < 1:
         return _fail(prog, f"--epochs: must be at least 1 (got {args.epochs})")
-    if args.out.suffix != ".pt":
-        return _fail(prog, f"--out: {args.out}: must end in .pt")
+    if args.seed is not None and args.seed < 0:
+        return _fail(prog, f"--seed: must be a non-negative integer (got {args.seed})")
+    if why := output_problem("--out", args.out, ".pt"):
+        return _fail(prog, why)
     try:
         if args.skill is not None:
             skill = load_skill(args.skill)
@@ -63,7 +65,10 @@ def train_main(argv: list[str] | None = None) -> int:
         return 1
     except ValueError as exc:
         return _fail(prog, f"{data_path}: {exc}")
-    save_checkpoint(args.out, model, skill, report)
+    try:
+        save_checkpoint(args.out, model, skill, report)
+    except OSError as exc:
+        return _fail(prog, f"--out: {args.out}: cannot write ({exc})")
     print(format_report(report))
     return 0
 
@@ -90,8 +95,8 @@ def plot_main(argv: list[str] | None = None) -> int:
     from model.plots import plot_latent
 
     prog = "geoskill plot"
-    if args.out.suffix != ".png":
-        return _fail(prog, f"--out: {args.out}: must end in .png")
+    if why := output_problem("--out", args.out, ".png"):
+        return _fail(prog, why)
     try:
         model, skill, _ = load_checkpoint(args.model)
         ds = load_dataset(args.data or PRETRAINED_DIR / f"{skill.name}.npz")
@@ -104,6 +109,9 @@ def plot_main(argv: list[str] | None = None) -> int:
             f"--data: {args.data}: P={dims[0]}, Q={dims[1]} but the model is for "
             f"P={model.position_dim}, Q={model.orientation_dim}",
         )
-    plot_latent(model, ds, args.out, title=f"{skill.name}: variance and magnification factor")
+    try:
+        plot_latent(model, ds, args.out, title=f"{skill.name}: variance and magnification factor")
+    except OSError as exc:
+        return _fail(prog, f"--out: {args.out}: cannot write ({exc})")
     print(f"wrote {args.out}")
     return 0

@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from controller.interface import ObstacleState
 from model.config_io import StrictModel
@@ -44,6 +44,12 @@ class LinearMotion(StrictModel):
     t_start: NonNeg
     t_end: Pos
 
+    @model_validator(mode="after")
+    def _ordered(self) -> LinearMotion:
+        if not self.t_end > self.t_start:
+            raise ValueError(f"t_end ({self.t_end}) must be after t_start ({self.t_start})")
+        return self
+
     def along(self, t: np.ndarray) -> Triple:
         a, b = np.array(self.start), np.array(self.end)
         T = max(self.t_end - self.t_start, 1e-9)
@@ -65,6 +71,12 @@ class CircleMotion(StrictModel):
     period: Pos
     axis: Vec3 = (0.0, 0.0, 1.0)
     phase: float = 0.0  # rad
+
+    @model_validator(mode="after")
+    def _axis(self) -> CircleMotion:
+        if not np.linalg.norm(self.axis) > 1e-9:
+            raise ValueError("axis: must not be the zero vector")
+        return self
 
     def along(self, t: np.ndarray) -> Triple:
         n = np.array(self.axis) / max(np.linalg.norm(self.axis), 1e-12)

@@ -99,7 +99,7 @@ class Jitter(StrictModel):
 
 
 class Scenario(StrictModel):
-    name: str
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", max_length=64)  # the run folder's
     description: str = ""
     duration: Annotated[float, Field(gt=0, le=600)]
     safety_margin: Annotated[float, Field(ge=0, le=0.2)]

@@ -1,0 +1,54 @@
+"""What `run-controller` checks of a scenario against the robot before it runs anything: the
+robot file against the URDF, a start configuration within the joint limits, every given TCP pose
+inside the workspace. Each problem is a ConfigError naming the file, the key and the reason."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from controller.robot_config import RobotConfig
+from controller.robot_model import build_panda_model
+from model.config_io import ConfigError
+from sim.pose_checks import workspace_problem
+from sim.scenario import GeodesicPath, Scenario
+
+
+def check_robot(cfg: RobotConfig, robot_source: str) -> None:
+    """The robot file's names against the URDF (joints, TCP frame, capsule links)."""
+    try:
+        build_panda_model(cfg)
+    except ValueError as exc:
+        raise ConfigError(f"{robot_source}: {str(exc).removeprefix('robot config: ')}") from None
+
+
+def check_scenario(sc: Scenario, cfg: RobotConfig, source: str) -> None:
+    """A start within the robot's joint limits and every given pose inside the workspace."""
+    if sc.start is not None and sc.start.joint is not None:
+        lo, hi = np.array(cfg.position_min), np.array(cfg.position_max)
+        for i, v in enumerate(sc.start.joint):
+            if not lo[i] <= v <= hi[i]:
+                raise ConfigError(
+                    f"{source}: start.joint[{i}]: {v} rad is outside the robot's joint limits "
+                    f"[{lo[i]}, {hi[i]}]"
+                )
+    for key, pose in _given_poses(sc):
+        why = workspace_problem(np.array(pose[:3]))
+        if why is not None:
+            raise ConfigError(f"{source}: {key}: {why}")
+
+
+def _given_poses(sc: Scenario) -> list[tuple[str, tuple[float, ...]]]:
+    """(key, pose) of each TCP pose the scenario gives (not those taken from the skill's demos)."""
+    out: list[tuple[str, tuple[float, ...]]] = []
+    if sc.start is not None and sc.start.pose is not None:
+        out.append(("start.pose", sc.start.pose))
+    if isinstance(sc.path, GeodesicPath):
+        for end in ("start", "goal"):
+            ref = getattr(sc.path, end)
+            if ref.pose is not None:
+                out.append((f"path.{end}.pose", ref.pose))
+    else:
+        out += [(f"path.poses[{i}]", p) for i, p in enumerate(sc.path.poses)]
+    if sc.replace_path is not None:
+        out += [(f"replace_path.poses[{i}]", p) for i, p in enumerate(sc.replace_path.poses)]
+    return out
