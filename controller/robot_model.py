@@ -50,7 +50,7 @@ def build_panda_model(cfg: RobotConfig) -> PandaModel:
     for name in cfg.finger_joints:
         jid = full.getJointId(name)
         if jid >= full.njoints:
-            raise ValueError(f"robot config: finger joint {name!r} is not in the URDF")
+            raise ValueError(f"robot config: finger_joints: {name!r} is not in the URDF")
         q_ref[full.joints[jid].idx_q] = cfg.finger_opening
         lock_ids.append(jid)
     model = pin.buildReducedModel(full, lock_ids, q_ref)
