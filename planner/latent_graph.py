@@ -37,8 +37,10 @@ from planner.reweight import reweight_edges
 
 OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))  # each undirected 8-neighbour edge once
 # hard mode cuts at radius + CUT_FACTOR x clearance: the decoded curve between two kept nodes
-# comes up to ~5 mm closer than they do (measured on the grasp graph, 1-2 cm node spacing)
-CUT_FACTOR = 2.0
+# comes up to ~5 mm closer than they do (measured on the grasp graph, 1-2 cm node spacing), and
+# the smoothed path is checked against radius + clearance. (At 2.0 a goal 6.7 cm from a 5 cm
+# sphere was cut off the graph although the 1 cm clearance leaves it reachable.)
+CUT_FACTOR = 1.5
 LANDMARKS = 8  # of the A* heuristic (planner.graph_search)
 FINE = 2  # the interpolation grid (LatentGraph.interpolate): this many steps per node spacing
 DECODE_CHUNK = 4096  # decoder batch while building it (the RBF distances: B x 500 values)

@@ -1,8 +1,9 @@
 """The graph geodesic against the slower spline-energy geodesic (paper eq. 13) on the same end
 points: 10 random pairs of grasp demonstration poses. Issue 4 asks for the Riemannian lengths
-within 5% on all; measured 8 of 10 (both half-planes searched), the others 5.3% and 12.9%
-longer: the valleys (h = 0.052) are narrower than the grid's spacing (0.046 x 0.080), and the
-optimised spline finds a way along them that the node path only approximates."""
+within 5% on all; measured 8 of 10 (both half-planes searched), the others 5.0% and 12.9%
+longer (at G = 150 and 200: 8 and 7 of 10): the valleys (h = 0.052) are narrower than the
+grid's spacing (0.046 x 0.080), and the optimised spline finds a way along them that the node
+path only approximates."""
 
 from __future__ import annotations
 

@@ -49,6 +49,18 @@ def spheres_on_demo(x: np.ndarray, free, n: int) -> list[Sphere]:
     return [Sphere(tuple(c), RADIUS, ETA) for c in centres]
 
 
+def walled_off(planner: GeodesicPlanner, spheres: list[Sphere], start, goal) -> bool:
+    """Whether the spheres cut the learned manifold's decoded surface even when the graph is
+    cut at well under the required r + 1 cm (r + 3 mm): then no geodesic can keep r + 1 cm and
+    the planner is right to refuse."""
+    planner.set_obstacles(spheres, hard=True, clearance=0.002)
+    try:
+        planner.plan(start, goal)
+    except PlanningError:
+        return True
+    return False
+
+
 @pytest.mark.parametrize("n", [1, 2, 4])
 def test_spheres_on_the_path_are_kept_clear(setup, n):
     planner, cases = setup
@@ -63,6 +75,7 @@ def test_spheres_on_the_path_are_kept_clear(setup, n):
             geo = planner.plan(start, goal)
         except PlanningError as exc:  # the spheres wall off the learned manifold: no path
             assert "not reachable" in str(exc)
+            assert walled_off(planner, spheres, start, goal)
             unreachable += 1
             continue
         assert not geo.warnings
@@ -77,8 +90,8 @@ def test_spheres_on_the_path_are_kept_clear(setup, n):
     assert min(clear) >= REQUIRED
     if n < 4:
         assert unreachable == 0
-    else:  # four spheres 10 cm apart along a 0.5 m path can wall it off; most are still planned
-        assert len(clear) >= len(cases) // 2
+    else:  # four spheres 10 cm apart along a 0.5 m path can wall off the learned manifold
+        assert len(clear) >= len(cases) - 1
 
 
 def test_soft_metric_alone_makes_the_obstacle_expensive(setup):

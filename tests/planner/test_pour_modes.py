@@ -1,10 +1,11 @@
 """Multi-mode pouring (paper Fig. 6) on the shipped pour skill: from the grasp of can i to the
 pour pose over cup j, for all 9 pairs. The figures are printed. Issue 4 asks that every pair's
-geodesic stay within 3 cm of the demonstrations; measured, 6 of 9 do: the other three (can 0 to
-cup 2, can 2 to cups 0 and 1) switch between two carry paths where they run 7-10 cm apart, up to
-42 mm from the data, before the crossing where the paths meet. What is asserted is what holds:
-each geodesic ends at its cup in the pouring orientation, within 5 cm of the data all along, and
-at least 6 of the 9 within 3 cm."""
+geodesic stay within 3 cm of the demonstrations; measured, 7 of 9 do: the other two (can 2 to
+cups 0 and 1) leave group 2's carry for group 1's where they run 7-10 cm apart, up to 42 mm from
+the data, before the crossing where the paths meet (the decoder's sigma there is only 3-4x its
+value on the data: the model does not see the gap). What is asserted is what holds: each
+geodesic ends at its cup in the pouring orientation, within 5 cm of the data all along, and at
+least 7 of the 9 within 3 cm."""
 
 from __future__ import annotations
 
@@ -56,4 +57,4 @@ def test_every_can_to_every_cup(pour):
     print("\npour, 9 (can, cup) pairs:\n" + "\n".join(lines))
     print(f"  within 3 cm of the data all along: {sum(d <= 0.03 for d in far)} of 9")
     assert max(far) <= 0.05
-    assert sum(d <= 0.03 for d in far) >= 6
+    assert sum(d <= 0.03 for d in far) >= 7
