@@ -87,6 +87,7 @@ class CartesianController:
         self.barrier_margin = safety_margin + cfg.qp.barrier_buffer
         self.tau_prev: np.ndarray | None = None
         self.counters = ControllerCounters()
+        self.force_infeasible = False  # fault injection: the QP given contradictory rows
         self._target = CartesianTarget(np.zeros(3), np.eye(3), np.zeros(6), np.zeros(6))
 
     def set_path(self, path: PosePath, near: float | None = None) -> None:
@@ -135,7 +136,7 @@ class CartesianController:
         fallback = active = False
         if np.isfinite(tau_imp).all():
             ctx = StepContext(dyn, self.tau_prev, obstacles, pairs, self.barrier_margin)
-            sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric)
+            sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric, self.force_infeasible)
             tau = sol.tau
             fallback, active = not sol.ok, sol.obstacle_active
         else:

@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
-from ruckig import InputParameter, OutputParameter, Result, Ruckig, RuckigError
+from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError
 
 from controller.pose_path import PosePath
 from controller.robot_config import TimingLimits
@@ -60,6 +60,7 @@ class PathTiming:
         self._cap = -1.0
         self._sign = 1.0
         self._done = False
+        self._stopping = False  # braking to rest along the path (stop())
         self.errors = 0  # Ruckig results < 0 (or exceptions); each held the last command
 
     # ------------------------------------------------------------------ state
@@ -74,6 +75,11 @@ class PathTiming:
     @property
     def done(self) -> bool:
         return self._done
+
+    @property
+    def stopping(self) -> bool:
+        """Whether the timing is braking to rest (or at rest) after stop()."""
+        return self._stopping
 
     @property
     def last_command(self) -> CartesianCommand | None:
@@ -117,8 +123,9 @@ class PathTiming:
         target = next((i for i, st in enumerate(stops) if st > s + _AHEAD), len(stops) - 1)
         self._path, self._stops, self._target, self._sign = path, stops, target, sign
         self._s, self._sd, self._sdd = s, sd, sdd
-        self._done = False
+        self._done = self._stopping = False
         inp = self._inp
+        inp.control_interface = ControlInterface.Position
         inp.current_position = [s]
         inp.current_velocity = [sd]
         inp.current_acceleration = [sdd]
@@ -126,6 +133,21 @@ class PathTiming:
         inp.max_acceleration = [path.tangential_acceleration]
         self._cap = path.speed_cap(s, target)
         inp.max_velocity = [self._cap]
+
+    def stop(self) -> None:
+        """Brake to rest along the current path (Ruckig's velocity interface: target speed 0
+        within the path's tangential acceleration and the jerk limit), then hold the pose: what
+        the loop does when it can no longer trust the path (the planner died). A later
+        set_path moves on again."""
+        if self._path is None or self._stopping:
+            return
+        self._stopping = True
+        inp = self._inp
+        inp.control_interface = ControlInterface.Velocity
+        inp.current_position, inp.current_velocity = [self._s], [self._sd]
+        inp.current_acceleration = [self._sdd]
+        inp.target_velocity, inp.target_acceleration = [0.0], [0.0]
+        inp.max_velocity = [max(self._cap, self._sd)]
 
     # ------------------------------------------------------------------ step
     def step(self) -> CartesianCommand:
@@ -135,6 +157,8 @@ class PathTiming:
             raise RuntimeError("set_path() before step()")
         if self._done and self._last is not None:
             return self._last
+        if self._stopping:
+            return self._brake_step(path)
         inp, out = self._inp, self._out
         piece = self._target
         cap = path.speed_cap(self._s, piece)
@@ -163,6 +187,29 @@ class PathTiming:
             s, sd, sdd = self._s, 0.0, 0.0
         self._s, self._sd, self._sdd = s, sd, sdd
         p, q, v, w, a, al = path.evaluate(s, sd, sdd, piece)
+        if self._sign < 0.0:
+            q = -q
+        cmd = CartesianCommand(p, q, v, w, a, al, s, sd, self._done, sdd)
+        self._last = cmd
+        return cmd
+
+    def _brake_step(self, path: PosePath) -> CartesianCommand:
+        """One period of stop(): s_dot down to 0, s kept on the path."""
+        inp, out = self._inp, self._out
+        try:
+            res = self._ruckig.update(inp, out)
+        except RuckigError:
+            res = Result.Error
+        if res == Result.Working:
+            out.pass_to_input(inp)
+            s, sd, sdd = out.new_position[0], max(out.new_velocity[0], 0.0), out.new_acceleration[0]
+        else:  # at rest (Finished) or a Ruckig error: hold where it is
+            s, sd, sdd = self._s, 0.0, 0.0
+            self._done = True
+            self.errors += res != Result.Finished
+        s = min(s, path.length)
+        self._s, self._sd, self._sdd = s, sd, sdd
+        p, q, v, w, a, al = path.evaluate(s, sd, sdd, path.piece_of(s))
         if self._sign < 0.0:
             q = -q
         cmd = CartesianCommand(p, q, v, w, a, al, s, sd, self._done, sdd)

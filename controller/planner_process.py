@@ -18,6 +18,7 @@ import mmap
 import multiprocessing as mp
 import os
 import pickle
+import signal
 import time
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
@@ -78,12 +79,18 @@ def _serve(conn: Connection, block: mmap.mmap, replanner: Replanner, cpu: int | 
         if msg[0] == "stop":
             conn.send(("stats", replanner.stats))
             return
-        _, based_on, s, s_dot, position, radius = msg
+        _, based_on, s, s_dot, position, radius, delay = msg
         t0 = time.perf_counter()
         replanner.path = paths.get(based_on)
         join = replanner.join_at(s, s_dot)
         z = np.zeros_like(position)
-        new = replanner.replan(s, s_dot, ObstacleState(position, z, z.copy(), radius))
+        try:
+            new = replanner.replan(s, s_dot, ObstacleState(position, z, z.copy(), radius))
+        except Exception:  # a fault in one plan must not end the planner
+            replanner.stats.failed += 1
+            new = None
+        if delay > 0.0:  # fault injection (sim.faults): the answer comes this much later
+            time.sleep(delay)
         ms = (time.perf_counter() - t0) * 1e3
         if new is None:
             _send(conn, block, PlanAnswer(-1, based_on, s, join, None, ms))
@@ -114,16 +121,22 @@ class PlannerProcess:
         self.died = False  # the process ended (or its pipe broke): no more re-plans
 
     def request(
-        self, s: float, s_dot: float, obstacles: ObstacleState, based_on: int | None = None
+        self,
+        s: float,
+        s_dot: float,
+        obstacles: ObstacleState,
+        based_on: int | None = None,
+        delay: float = 0.0,
     ) -> None:
         """Ask for a re-plan from the command at arc length s of the tracked path (or of the
-        path `based_on`: an answer read but not yet switched in)."""
+        path `based_on`: an answer read but not yet switched in); `delay`: fault injection, the
+        planner answers that many seconds later."""
         if self.died:
             return
         path_id = self.tracking if based_on is None else based_on
         try:
             self._conn.send(("plan", path_id, s, s_dot, obstacles.position.copy(),
-                             obstacles.radius.copy()))  # fmt: skip
+                             obstacles.radius.copy(), float(delay)))  # fmt: skip
         except OSError:  # BrokenPipeError among them: the process is gone
             self.died = True
             return
@@ -179,3 +192,15 @@ class PlannerProcess:
     @property
     def alive(self) -> bool:
         return self._proc.is_alive()
+
+    def check_alive(self) -> bool:
+        """Whether the process still runs (a waitpid, some microseconds); marks it died if
+        not, so that a death between requests is seen too."""
+        if not self.died and not self._proc.is_alive():
+            self.died, self.in_flight = True, False
+        return not self.died
+
+    def kill(self) -> None:
+        """Fault injection: SIGKILL the planner process (nothing is sent or cleaned up)."""
+        if self._proc.pid is not None and self._proc.is_alive():
+            os.kill(self._proc.pid, signal.SIGKILL)

@@ -77,27 +77,86 @@ class CurveLog:
         return self._kept + ([self._latest] if self._latest is not None else [])
 
 
+class PlannerLoss:
+    """What the loop does when the planner is gone: it keeps the last path and brakes to rest
+    along it (PathTiming.stop), once, at the first step it sees the loss."""
+
+    def __init__(self) -> None:
+        self.braked_step: int | None = None
+
+    def brake(self, i: int, ctrl: CartesianController) -> None:
+        if self.braked_step is None:
+            ctrl.timing.stop()
+            self.braked_step = i
+
+    def figures(self, died: bool) -> dict[str, Any]:
+        return {"planner_died": died, "braked_at_step": self.braked_step}
+
+
 class LockstepReplans:
-    """Re-plan in the control loop's own thread every `steps` steps of simulated time."""
+    """Re-plan in the control loop's own thread every `steps` steps of simulated time. Fault
+    injection: `kill()` (no more re-plans), `delay` (s: each answer is held back that long and
+    dropped if the command has passed its join pose by then)."""
 
     def __init__(self, replanner: Replanner, steps: int) -> None:
         self.replanner, self.steps = replanner, steps
         self.answer_steps: list[int] = []
         self.curves = CurveLog(replanner)  # the latent curves of the paths switched in
+        self.delay = 0.0
+        self.died = False
+        self.late = 0
+        self.loss = PlannerLoss()
+        self._held: tuple | None = None  # a delayed answer: (due step, path, start s, join s, prev)
+
+    def kill(self) -> None:
+        self.died = True
 
     def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
         cmd = ctrl.timing.last_command
-        if i % self.steps or cmd is None or not self.replanner.obstacles_moved(obs):
+        if cmd is None:
             return
+        if self.died:
+            self.loss.brake(i, ctrl)
+            return
+        if self._held is not None:
+            self._deliver(i, ctrl, cmd.s)
+            return
+        if i % self.steps or not self.replanner.obstacles_moved(obs):
+            return
+        prev = self.replanner.path
+        join = self.replanner.join_at(cmd.s, cmd.s_dot)
         new = self.replanner.replan(cmd.s, cmd.s_dot, obs)
+        if self.delay > 0.0:
+            self._held = (i + max(1, round(self.delay / ctrl.timing.dt)), new, cmd.s, join, prev)
+            return
         self.answer_steps.append(i)
         if new is not None:
             ctrl.set_path(new, near=0.0)  # the new path starts at the command
-            assert self.replanner.geodesic is not None
-            self.curves.add(i, self.replanner.geodesic.latent)
+            self._curve(i)
+
+    def _deliver(self, i: int, ctrl: CartesianController, s_now: float) -> None:
+        due, new, start_s, join, prev = self._held
+        if i < due:
+            return
+        self._held = None
+        self.answer_steps.append(i)
+        if new is None:
+            return
+        if s_now >= join:  # too late: keep tracking the path the controller has
+            self.late += 1
+            self.replanner.path = prev
+            return
+        ctrl.set_path(new, near=s_now - start_s)
+        self._curve(i)
+
+    def _curve(self, i: int) -> None:
+        assert self.replanner.geodesic is not None
+        self.curves.add(i, self.replanner.geodesic.latent)
 
     def finish(self) -> dict[str, Any]:
-        return _summary(self.replanner.stats, 0, "lockstep")
+        out = _summary(self.replanner.stats, self.late, "lockstep")
+        out.update(self.loss.figures(self.died))
+        return out
 
 
 class AsyncReplans:
@@ -116,6 +175,12 @@ class AsyncReplans:
         self.wall_ms: list[float] = []  # request to answer, as the control side saw it
         self.answer_steps: list[int] = []  # the control step at which each answer arrived
         self._pending: PlanAnswer | None = None  # read, to be switched in next step
+        self.delay = 0.0  # fault injection: the planner answers this much later (s)
+        self.loss = PlannerLoss()
+
+    def kill(self) -> None:
+        """Fault injection: the planner process is killed (SIGKILL)."""
+        self.proc.kill()
 
     def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
         """One control step's share: switch in the answer read last step, or read an answer
@@ -127,6 +192,9 @@ class AsyncReplans:
         if cmd is None:
             return
         proc = self.proc
+        if proc.died or (i % 10 == 0 and not proc.check_alive()):
+            self.loss.brake(i, ctrl)
+            return
         if self._pending is not None:
             ans, self._pending = self._pending, None
             if cmd.s >= ans.join_s:  # (the request based on it will be answered in vain)
@@ -155,7 +223,7 @@ class AsyncReplans:
     def _ask(
         self, i: int, s: float, s_dot: float, obs: ObstacleState, based_on: int | None = None
     ) -> None:
-        self.proc.request(s, s_dot, obs, based_on)
+        self.proc.request(s, s_dot, obs, based_on, self.delay)
         self.replanner.remember(obs)
         self._last_request = i
 
@@ -168,5 +236,5 @@ class AsyncReplans:
         out = _summary(stats, self.proc.late, "realtime")
         out.update({f"answer_{k}": v for k, v in _percentiles(self.wall_ms).items()})
         out["answers"] = len(self.wall_ms)
-        out["planner_died"] = self.proc.died
+        out.update(self.loss.figures(self.proc.died))
         return out

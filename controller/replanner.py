@@ -38,7 +38,7 @@ class ReplanSettings:
 
     eta: float = 20.0  # cost scale of the obstacles' ambient metric
     inflate: float = 0.08  # the planner's sphere = obstacle radius + inflate (hand + margin)
-    clearance: float = 0.01  # hard mode: the path keeps this beyond each inflated sphere
+    clearance: float = 0.015  # hard mode: the path keeps this beyond each inflated sphere
     lead_time: float = 0.03  # s: join this far ahead of the command (at its current speed)
     min_lead: float = 0.01  # scaled arc length: join at least this far ahead
     blend: float = 0.05  # m: the decoder's end offsets fade out over this arc length

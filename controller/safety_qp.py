@@ -104,10 +104,20 @@ class SafetyQP:
         return qp_objective(M, task_metric, self.task_weight, tau_free)
 
     def solve(
-        self, ctx: StepContext, tau_imp: np.ndarray, task_metric: np.ndarray | None = None
+        self,
+        ctx: StepContext,
+        tau_imp: np.ndarray,
+        task_metric: np.ndarray | None = None,
+        infeasible: bool = False,
     ) -> QPSolution:
-        """Closest safe torque to `tau_imp`; `ok` is False if ProxSuite did not solve it."""
+        """Closest safe torque to `tau_imp`; `ok` is False if ProxSuite did not solve it.
+        infeasible: fault injection, the last two rows made contradictory (ddq_0 >= 1 and
+        ddq_0 <= -1), so that ProxSuite really meets a problem it cannot solve."""
         self.assemble(ctx)
+        if infeasible:
+            self.C[-2:] = 0.0
+            self.C[-2:, 0] = 1.0
+            self.l[-2:], self.u[-2:] = (1.0, -INF), (INF, -1.0)
         H, g = self.objective(ctx, tau_imp, task_metric)
         qp = self.qp
         warm = self._initialised

@@ -15,12 +15,15 @@ from tqdm import tqdm
 from controller.controller import PARTS, CartesianController
 from controller.ik import solve_ik
 from controller.interface import ObstacleState
+from controller.obstacle_feed import ObstacleFeed
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat, quat_angle, quat_to_matrix
 from controller.replan_loop import AsyncReplans, LockstepReplans, rate_while_moving
 from controller.replanner import Replanner, ReplanSettings
 from controller.robot_config import RobotConfig
 from controller.robot_model import PandaModel, build_panda_model
+from sim.fault_report import fault_report
+from sim.faults import FaultInjector
 from sim.mujoco_robot import MujocoPanda
 from sim.panda_scene import build_scene
 from sim.scenario import GeodesicPath, Scenario
@@ -150,7 +153,13 @@ def _run(
     cfg = _with_speed(cfg, sc)
     panda = build_panda_model(cfg)
     obstacles = sc.scripted_obstacles(seed)
-    motion = plan_motion(sc, cfg, panda, obstacles.state(0.0), source or sc.name)
+    dt = cfg.control_period
+    n = round(sc.duration / dt)
+    k_obs = len(obstacles.specs)
+    track = obstacles.track(np.arange(n) * dt)  # every step's obstacle state, before the loop
+    faults = FaultInjector(sc.faults, dt, seed)
+    faults.hide_until_they_appear(track)
+    motion = plan_motion(sc, cfg, panda, track.state(0), source or sc.name)
     scene = build_scene(cfg, obstacles.radius.tolist())
     robot = MujocoPanda(scene)
     robot.set_joint_state(motion.q0)
@@ -172,10 +181,7 @@ def _run(
         else:
             replans = LockstepReplans(motion.replanner, motion.replan_steps)
 
-    dt = cfg.control_period
-    n = round(sc.duration / dt)
-    k_obs = len(obstacles.specs)
-    track = obstacles.track(np.arange(n) * dt)  # every step's obstacle state, before the loop
+    feed = ObstacleFeed()  # what the controller and the planner see: checked (NaN rejected)
     log = {
         "time": np.zeros(n),
         "q": np.zeros((n, 7)),
@@ -219,13 +225,20 @@ def _run(
                 replaced = True
             obs = track.state(i)
             robot.set_obstacles(obs)
+            if faults:
+                if replans is not None:
+                    if i == faults.kill_step:
+                        replans.kill()
+                    replans.delay = faults.planner_delay(i)
+                ctrl.force_infeasible = faults.qp_infeasible(i)
+            seen = feed.accept(faults.obstacle_feed(i, robot.read_obstacles()))
             if replans is not None and i > 0:
                 r0 = time.perf_counter()
-                replans.step(i, ctrl, obs)
+                replans.step(i, ctrl, seen)
                 log["replan_us"][i] = (time.perf_counter() - r0) * 1e6
             q, dq = robot.read_joint_state()
             t0 = time.perf_counter()
-            info = ctrl.step(q, dq, robot.read_obstacles())
+            info = ctrl.step(*faults.joint_state(q, dq), seen)
             step_us = (time.perf_counter() - t0) * 1e6
             robot.write_torque(info.tau)
             robot.step()
@@ -281,6 +294,9 @@ def _run(
         log["latent_curve_step"], log["latent_curves"] = thinned_curves(replans.curves.items())
     if realtime:
         summary["control"].update(realtime_figures(cycle_start, log["cycle_us"], dt))
+    summary["obstacle_feed_rejected"] = feed.rejected
+    if faults:
+        summary["faults"] = fault_report(faults, summary, log, feed, cfg, sc)
     summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
     summary["distance_constraints"] = distance_constraints
     return RunResult(summary, log)

@@ -9,6 +9,7 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from model.config_io import CONFIG_DIR, ConfigError, StrictModel, load_config
+from sim.faults import Fault
 from sim.obstacle_motion import ObstacleSpec, ScriptedObstacles
 
 Pos = Annotated[float, Field(gt=0)]
@@ -79,7 +80,8 @@ class GeodesicPath(StrictModel):
     goal: PoseRef
     eta: Annotated[float, Field(ge=0, le=1e3)] = 20.0
     inflate: Annotated[float, Field(ge=0, le=0.3)] = 0.08
-    clearance: Annotated[float, Field(ge=0, le=0.1)] = 0.01
+    # the graph is cut at 1.5 x this beyond the inflated radius (planner.latent_graph.CUT_FACTOR)
+    clearance: Annotated[float, Field(ge=0, le=0.1)] = 0.015
     replan_period: Annotated[float, Field(ge=0.001, le=1.0)] = 0.01
     obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
 
@@ -112,6 +114,18 @@ class Scenario(StrictModel):
     max_linear_velocity: Pos | None = None  # overrides robot.yaml's timing limit if lower
     goal_position_tolerance: Pos = 0.01
     goal_orientation_tolerance_deg: Pos = 5.0
+    faults: tuple[Fault, ...] = ()  # fault injection (sim.faults)
+
+    @model_validator(mode="after")
+    def _faults_fit(self) -> Scenario:
+        for k, f in enumerate(self.faults):
+            if hasattr(f, "obstacle") and f.obstacle >= len(self.obstacles):
+                raise ValueError(f"faults[{k}].obstacle: no obstacle {f.obstacle} (the scenario "
+                                 f"has {len(self.obstacles)})")  # fmt: skip
+        for kind in ("planner_killed", "planner_delay", "sensor_noise"):
+            if sum(f.type == kind for f in self.faults) > 1:
+                raise ValueError(f"faults: at most one {kind}")
+        return self
 
     @model_validator(mode="after")
     def _path_needs(self) -> Scenario:

@@ -306,6 +306,33 @@ class _FailingRuckig:
         return Result.ErrorInvalidInput
 
 
+def test_stop_brakes_to_rest_on_the_path_within_limits() -> None:
+    """stop() mid-motion: the command keeps to the path, slows to rest within the Cartesian
+    limits, and then holds; set_path afterwards moves on again."""
+    path = zigzag_path()
+    timing = PathTiming(LIM, DT)
+    timing.set_path(path)
+    cmds = [timing.step() for _ in range(400)]
+    moving = cmds[-1]
+    assert moving.s_dot > 0.05 and not moving.done
+    timing.stop()
+    assert timing.stopping
+    cmds += run(timing)
+    end = cmds[-1]
+    assert end.done and end.s_dot == 0.0 and end.s < path.length
+    assert end.s > moving.s  # it brakes forward along the path, it does not reverse
+    assert_within_limits(cmds)
+    s = np.array([c.s for c in cmds])
+    assert np.all(np.diff(s) >= -1e-12)
+    p, *_ = path.evaluate(end.s, 0.0, 0.0, path.piece_of(end.s))
+    assert np.linalg.norm(end.position - p) < 1e-12  # on the path
+    held = [timing.step() for _ in range(50)]
+    assert all(np.array_equal(h.position, end.position) for h in held)
+    timing.set_path(path)  # moving on again
+    assert not timing.stopping
+    assert_arrives(run(timing), path)
+
+
 def test_ruckig_error_holds_the_last_command() -> None:
     timing = PathTiming(LIM)
     timing.set_path(straight_path())

@@ -124,6 +124,26 @@ def test_qp_returns_impedance_torque_when_nothing_binds(panda, robot_cfg):
     np.testing.assert_allclose(sol.tau, tau_imp, atol=1e-6)
 
 
+def test_forced_infeasible_rows_make_proxsuite_fail_and_the_next_solve_recovers(panda, robot_cfg):
+    """The fault injection's contradictory rows: ProxSuite reports no solution (ok False, not
+    PROXQP_SOLVED); the next ordinary solve is the impedance torque again."""
+    dyn = RobotDynamics(panda)
+    dyn.update(np.array(robot_cfg.impedance.posture), np.zeros(7))
+    distances = LinkDistances(panda, robot_cfg.capsules)
+    distances.place(dyn)
+    cons = [TorqueLimit(robot_cfg), JointPositionLimit(robot_cfg), JointVelocityLimit(robot_cfg)]
+    qp = SafetyQP(7, 7 + robot_cfg.qp.max_distance_rows, robot_cfg.qp, cons)
+    obs = ObstacleState.empty()
+    ctx = StepContext(dyn, dyn.nle.copy(), obs, distances.compute(obs, 0.15, 24), 0.02)
+    tau_imp = dyn.nle + 0.3
+    assert qp.solve(ctx, tau_imp).ok
+    bad = qp.solve(ctx, tau_imp, infeasible=True)
+    assert not bad.ok and bad.status != "PROXQP_SOLVED"
+    sol = qp.solve(ctx, tau_imp)
+    assert sol.ok
+    np.testing.assert_allclose(sol.tau, tau_imp, atol=1e-6)
+
+
 @pytest.mark.parametrize("jump", [5.0, -5.0])
 def test_torque_rate_limit_binds(panda, robot_cfg, jump):
     dyn = RobotDynamics(panda)
