@@ -51,6 +51,8 @@ class DemoDataset:
                 raise DatasetError(f"{source}: {key}: contains NaN or inf")
         if self.position.ndim != 2 or self.orientation.ndim != 2:
             raise DatasetError(f"{source}: position and orientation must be 2-D arrays")
+        if self.time.ndim != 1:
+            raise DatasetError(f"{source}: time: expected a 1-D array, got shape {self.time.shape}")
         if n == 0:
             raise DatasetError(f"{source}: demo: the dataset is empty")
         norms = np.linalg.norm(self.orientation, axis=1)

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 from pathlib import Path
 
 EXIT_BAD_INPUT = 2
+OPTION = re.compile(r"--?[A-Za-z][\w-]*(=|$)")  # an option name, not a value such as -0.3,0.1
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -31,3 +33,19 @@ def output_problem(arg: str, path: Path, suffix: str | None = None, folder: bool
                 return f"{arg}: {path}: {parent} is not writable"
             break
     return ""
+
+
+def attach_values(argv: list[str], options: tuple[str, ...]) -> list[str]:
+    """`--opt -0.3,0.1` as `--opt=-0.3,0.1` for each option of `options`: argparse takes a value
+    that starts with '-' and is not one plain number for an option ("expected one argument").
+    A next word that looks like an option name (`--goal`) is left alone: the value is missing."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] in options and i + 1 < len(argv) and not OPTION.match(argv[i + 1]):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser, output_problem
+from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser, attach_values, output_problem
 from sim.model_cli import PRETRAINED_DIR
 
 # a decimal number (nan and inf are read, to be refused as not finite); no `1_0`, no other digits
@@ -83,7 +83,8 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     p.add_argument("--samples", type=int, default=200, help="poses along the geodesic")
     p.add_argument("--out", type=Path, required=True, help="path file to write (.npz)")
     p.add_argument("--plot", type=Path, default=None, help="figure to write (.png)")
-    args = p.parse_args(argv)
+    pose_options = ("--start", "--goal", "--via", "--obstacle")
+    args = p.parse_args(attach_values(list(sys.argv[1:] if argv is None else argv), pose_options))
     prog = "geoskill geodesic"
     from model.checkpoint import CheckpointError, load_checkpoint
 

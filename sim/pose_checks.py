@@ -19,7 +19,7 @@ def workspace_problem(position: np.ndarray) -> str | None:
     """Why a TCP position (3,) cannot be reached, or None."""
     p = np.asarray(position, dtype=float)
     if p[2] < TABLE_TOP_Z:
-        return f"position {_fmt(p)} is below the table top (z < {TABLE_TOP_Z} m)"
+        return f"position {_fmt(p)} is outside the workspace (below the table top, z < 0)"
     r = float(np.linalg.norm(p - SHOULDER))
     if r > REACH:
         return (
