@@ -43,6 +43,7 @@ class PlanAnswer:
     path: PosePath | None
     ms: float  # wall time of the plan
     latent: np.ndarray | None = None  # (N, 2) the geodesic's latent curve
+    goal: np.ndarray | None = None  # a new leg's goal (request_leg): its path starts at rest
 
 
 ANSWER_BYTES = 4 << 20  # the shared block for answers (a 200-sample path pickles to ~60 kB)
@@ -79,6 +80,25 @@ def _serve(conn: Connection, block: mmap.mmap, replanner: Replanner, cpu: int | 
         if msg[0] == "stop":
             conn.send(("stats", replanner.stats))
             return
+        if msg[0] == "leg":
+            _, based_on, s, goal, start, position, radius = msg
+            t0 = time.perf_counter()
+            z = np.zeros_like(position)
+            replanner.goal = goal
+            try:
+                new = replanner.first_path(start, ObstacleState(position, z, z.copy(), radius))
+            except Exception:  # no path from here now (obstacles?): the loop asks again later
+                replanner.stats.failed += 1
+                new = None
+            ms = (time.perf_counter() - t0) * 1e3
+            if new is None:
+                _send(conn, block, PlanAnswer(-1, based_on, s, np.inf, None, ms, None, goal))
+                continue
+            paths = {next_id: new}
+            latent = replanner.geodesic.latent if replanner.geodesic is not None else None
+            _send(conn, block, PlanAnswer(next_id, based_on, s, np.inf, new, ms, latent, goal))
+            next_id += 1
+            continue
         _, based_on, s, s_dot, position, radius, delay = msg
         t0 = time.perf_counter()
         replanner.path = paths.get(based_on)
@@ -143,6 +163,23 @@ class PlannerProcess:
         self.in_flight = True
         self.sent_at = time.perf_counter()
 
+    def request_leg(
+        self, s: float, goal: np.ndarray, start: np.ndarray, obstacles: ObstacleState
+    ) -> None:
+        """Ask for the first path of a new leg, from the pose `start` (the command at rest, at
+        arc length s of the tracked path) to `goal`."""
+        if self.died:
+            return
+        try:
+            self._conn.send(("leg", self.tracking, s, np.asarray(goal, dtype=float),
+                             np.asarray(start, dtype=float), obstacles.position.copy(),
+                             obstacles.radius.copy()))  # fmt: skip
+        except OSError:
+            self.died = True
+            return
+        self.in_flight = True
+        self.sent_at = time.perf_counter()
+
     def poll(self, s_now: float) -> PlanAnswer | None:
         """The answer if one has arrived and is still usable (a path, for the path tracked, and
         the command at s_now has not passed its join pose), else None. Never blocks. The caller
@@ -188,6 +225,10 @@ class PlannerProcess:
             self._proc.kill()
         self._block.close()
         return stats
+
+    @property
+    def pid(self) -> int | None:
+        return self._proc.pid
 
     @property
     def alive(self) -> bool:

@@ -14,6 +14,7 @@ from controller.controller import CartesianController
 from controller.interface import ObstacleState
 from controller.planner_process import PlanAnswer, PlannerProcess
 from controller.replanner import Replanner, ReplanStats
+from planner.geodesic import PlanningError
 
 
 def _percentiles(ms: list[float]) -> dict[str, float]:
@@ -107,6 +108,8 @@ class LockstepReplans:
         self.late = 0
         self.loss = PlannerLoss()
         self._held: tuple | None = None  # a delayed answer: (due step, path, start s, join s, prev)
+        self.legs = 0  # legs of a repeated skill begun after the first
+        self._leg_retry = 0
 
     def kill(self) -> None:
         self.died = True
@@ -134,6 +137,22 @@ class LockstepReplans:
             ctrl.set_path(new, near=0.0)  # the new path starts at the command
             self._curve(i)
 
+    def leg(self, i: int, ctrl: CartesianController, goal: np.ndarray, obs: ObstacleState) -> None:
+        """At rest at the end of a path: plan the next leg, from the command's pose to `goal`
+        (a repeated skill), and follow it; if there is none now, try again 0.1 s later."""
+        cmd = ctrl.timing.last_command
+        if cmd is None or self.died or i < self._leg_retry:
+            return
+        self.replanner.goal = np.asarray(goal, dtype=float)
+        try:
+            path = self.replanner.first_path(np.r_[cmd.position, cmd.quat], obs)
+        except PlanningError:
+            self._leg_retry = i + 100
+            return
+        ctrl.set_path(path, near=0.0)
+        self.legs += 1
+        self._curve(i)
+
     def _deliver(self, i: int, ctrl: CartesianController, s_now: float) -> None:
         due, new, start_s, join, prev = self._held
         if i < due:
@@ -155,7 +174,7 @@ class LockstepReplans:
 
     def finish(self) -> dict[str, Any]:
         out = _summary(self.replanner.stats, self.late, "lockstep")
-        out.update(self.loss.figures(self.died))
+        out.update(self.loss.figures(self.died), legs=self.legs)
         return out
 
 
@@ -177,6 +196,8 @@ class AsyncReplans:
         self._pending: PlanAnswer | None = None  # read, to be switched in next step
         self.delay = 0.0  # fault injection: the planner answers this much later (s)
         self.loss = PlannerLoss()
+        self.legs = 0  # legs of a repeated skill begun after the first
+        self._leg_retry = 0
 
     def kill(self) -> None:
         """Fault injection: the planner process is killed (SIGKILL)."""
@@ -202,6 +223,9 @@ class AsyncReplans:
                 return
             ctrl.set_path(ans.path, near=cmd.s - ans.start_s)  # the new path starts at start_s
             proc.accept(ans)
+            if ans.goal is not None:  # a new leg
+                self.replanner.goal = ans.goal
+                self.legs += 1
             if ans.latent is not None:
                 self.curves.add(i, ans.latent)
             return
@@ -220,6 +244,20 @@ class AsyncReplans:
             return
         self._ask(i, cmd.s, cmd.s_dot, obs)
 
+    def leg(self, i: int, ctrl: CartesianController, goal: np.ndarray, obs: ObstacleState) -> None:
+        """At rest at the end of a path: ask the planner process for the next leg, from the
+        command's pose to `goal`; it is switched in like a re-plan (and asked again 0.1 s later
+        if the planner found none)."""
+        cmd, proc = ctrl.timing.last_command, self.proc
+        if cmd is None or proc.died or proc.in_flight or self._pending is not None:
+            return
+        if i < self._leg_retry:
+            return
+        proc.request_leg(cmd.s, goal, np.r_[cmd.position, cmd.quat], obs)
+        self.replanner.remember(obs)
+        self._last_request = i
+        self._leg_retry = i + 100
+
     def _ask(
         self, i: int, s: float, s_dot: float, obs: ObstacleState, based_on: int | None = None
     ) -> None:
@@ -236,5 +274,5 @@ class AsyncReplans:
         out = _summary(stats, self.proc.late, "realtime")
         out.update({f"answer_{k}": v for k, v in _percentiles(self.wall_ms).items()})
         out["answers"] = len(self.wall_ms)
-        out.update(self.loss.figures(self.proc.died))
+        out.update(self.loss.figures(self.proc.died), legs=self.legs)
         return out

@@ -112,7 +112,40 @@ class OscillateMotion(StrictModel):
         )
 
 
-def motion_at(motion: StaticMotion | LinearMotion | CircleMotion | OscillateMotion,
+class WanderMotion(StrictModel):
+    """A smooth pseudo-random drift that never leaves the box center +- extent: per axis a sum of
+    `terms` sinusoids with periods drawn from [period_min, period_max], random phases and
+    weights summing to one (from `seed`). For long runs (bench/soak.py)."""
+
+    type: Literal["wander"]
+    center: Vec3
+    extent: tuple[NonNeg, NonNeg, NonNeg]
+    period_min: Pos = 3.0
+    period_max: Pos = 10.0
+    terms: Annotated[int, Field(ge=1, le=10)] = 3
+    seed: Annotated[int, Field(ge=0)] = 0
+
+    @model_validator(mode="after")
+    def _periods(self) -> WanderMotion:
+        if self.period_max < self.period_min:
+            raise ValueError(f"period_max ({self.period_max}) must be at least period_min")
+        return self
+
+    def along(self, t: np.ndarray) -> Triple:
+        rng = np.random.default_rng(self.seed)
+        w = 2 * np.pi / rng.uniform(self.period_min, self.period_max, (self.terms, 3))
+        phase = rng.uniform(0.0, 2 * np.pi, (self.terms, 3))
+        weight = rng.uniform(0.5, 1.0, (self.terms, 3))
+        amp = np.array(self.extent) * weight / weight.sum(axis=0)  # (terms, 3), sums to extent
+        th = w[None] * np.asarray(t, dtype=float)[:, None, None] + phase[None]  # (T, terms, 3)
+        return (
+            np.array(self.center) + (amp * np.sin(th)).sum(axis=1),
+            (amp * w * np.cos(th)).sum(axis=1),
+            -(amp * w**2 * np.sin(th)).sum(axis=1),
+        )
+
+
+def motion_at(motion: StaticMotion | LinearMotion | CircleMotion | OscillateMotion | WanderMotion,
               t: float) -> Triple:  # fmt: skip
     """(position, velocity, acceleration), each (3,), of one motion at time t."""
     p, v, a = motion.along(np.array([float(t)]))
@@ -120,7 +153,8 @@ def motion_at(motion: StaticMotion | LinearMotion | CircleMotion | OscillateMoti
 
 
 Motion = Annotated[
-    StaticMotion | LinearMotion | CircleMotion | OscillateMotion, Field(discriminator="type")
+    StaticMotion | LinearMotion | CircleMotion | OscillateMotion | WanderMotion,
+    Field(discriminator="type"),
 ]
 
 

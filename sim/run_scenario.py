@@ -26,6 +26,7 @@ from sim.fault_report import fault_report
 from sim.faults import FaultInjector
 from sim.mujoco_robot import MujocoPanda
 from sim.panda_scene import build_scene
+from sim.resident_memory import resident_mb
 from sim.scenario import GeodesicPath, Scenario
 
 DEADLINE_US = 1000.0
@@ -61,6 +62,7 @@ class Motion:
     goal: np.ndarray
     replanner: Replanner | None = None
     replan_steps: int = 0
+    start_pose: np.ndarray | None = None  # the TCP pose of q0 (a repeated skill returns there)
 
 
 def plan_motion(
@@ -96,7 +98,7 @@ def plan_motion(
     replanner = Replanner(sp.planner, sp.goal, cfg.timing, settings)
     path = replanner.first_path(start_pose, obstacles)
     steps = max(1, round(g.replan_period / cfg.control_period))
-    return Motion(q0, path, sp.goal, replanner, steps)
+    return Motion(q0, path, sp.goal, replanner, steps, start_pose)
 
 
 def _tcp_pose(panda: PandaModel, q: np.ndarray) -> np.ndarray:
@@ -172,6 +174,7 @@ def _run(
     ctrl.dyn.update(motion.q0, np.zeros(7))
     ctrl.set_path(motion.path)
     goal = motion.goal
+    legs = [motion.goal, motion.start_pose]  # a repeated skill goes to legs[0], then legs[1], ...
     replans: LockstepReplans | AsyncReplans | None = None
     if motion.replanner is not None:
         if realtime:
@@ -198,6 +201,8 @@ def _run(
         "cycle_us": np.zeros(n),  # the whole iteration: re-plan poll, control step, sim step
         "replan_us": np.zeros(n),  # of it: asking for, polling and switching in re-plans
     }
+    log["rss_mb"] = np.full((n // 1000 + 1, 2), np.nan)  # each second: this process, the planner's
+    planner_pid = replans.proc.pid if isinstance(replans, AsyncReplans) else None
     cycle_start = np.zeros(n)
     tcp_rotation = np.zeros((n, 3, 3))
     parts = {p: np.zeros(n) for p in PARTS}
@@ -240,6 +245,8 @@ def _run(
             t0 = time.perf_counter()
             info = ctrl.step(*faults.joint_state(q, dq), seen)
             step_us = (time.perf_counter() - t0) * 1e6
+            if sc.repeat and info.path_done and replans is not None:
+                replans.leg(i, ctrl, legs[(replans.legs + 1) % 2], seen)
             robot.write_torque(info.tau)
             robot.step()
             now = robot.robot_obstacle_contacts()
@@ -268,6 +275,9 @@ def _run(
                 live.step(i)
             if i % 100 == 0:
                 bar.update(100 if i + 100 <= n else n - i)
+                if i % 1000 == 0:  # two small file reads a second
+                    child = resident_mb(planner_pid) if planner_pid else np.nan
+                    log["rss_mb"][i // 1000] = (resident_mb(), child)
         bar.close()
     finally:
         if gc_was_enabled:
@@ -281,6 +291,8 @@ def _run(
 
     q_end, _ = robot.read_joint_state()
     ctrl.dyn.update(q_end, np.zeros(7))
+    if sc.repeat and replans is not None:
+        goal = legs[replans.legs % 2]  # the goal of the leg it was on
     pos_err = float(np.linalg.norm(ctrl.dyn.tcp_position - goal[:3]))
     ori_err = float(np.degrees(quat_angle(matrix_to_quat(ctrl.dyn.tcp_rotation), goal[3:])))
     summary = summarise(sc, cfg, seed, log, ctrl, pos_err, ori_err, collisions, contact_steps)

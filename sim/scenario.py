@@ -115,6 +115,7 @@ class Scenario(StrictModel):
     goal_position_tolerance: Pos = 0.01
     goal_orientation_tolerance_deg: Pos = 5.0
     faults: tuple[Fault, ...] = ()  # fault injection (sim.faults)
+    repeat: bool = False  # at the goal, back to the start, and so on (a geodesic with obstacles)
 
     @model_validator(mode="after")
     def _faults_fit(self) -> Scenario:
@@ -129,6 +130,8 @@ class Scenario(StrictModel):
 
     @model_validator(mode="after")
     def _path_needs(self) -> Scenario:
+        if self.repeat and not (isinstance(self.path, GeodesicPath) and self.path.obstacle_metric):
+            raise ValueError("repeat: needs a geodesic path with its obstacle metric")
         if isinstance(self.path, GeodesicPath):
             if self.skill is None:
                 raise ValueError("skill: a geodesic path needs the skill it is planned on")

@@ -1,0 +1,105 @@
+"""Soak (issue 6): the pour skill repeated, can to cup and back, for 10 minutes in real time while
+three spheres wander across its path (bench/soak_pour.yaml), and what a long run does: collisions,
+the smallest clearance against the margin, control cycles over 1 ms per minute (the first minute
+against the last) and the resident memory of the control and the planner process (minute 1
+against the end).
+
+    python bench/soak.py [--minutes 10] [--seed 0] [--no-pin] [--json FILE]
+
+Goals: zero collisions, clearance never below the margin minus 2 mm, overruns per minute not
+growing from the first minute to the last, resident memory growth under 50 MB. The run's log
+arrays are allocated (and written once) before the loop starts, so memory that grows during it
+is what the loop itself keeps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+_BENCH = Path(__file__).resolve().parent  # bench/planner.py would shadow the planner package
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
+
+import numpy as np  # noqa: E402
+
+from controller.robot_config import load_robot_config  # noqa: E402
+from sim.run_scenario import run_scenario  # noqa: E402
+from sim.scenario import load_scenario  # noqa: E402
+
+SCENARIO = _BENCH / "soak_pour.yaml"
+
+
+def per_minute(cycle_us: np.ndarray, clearance: np.ndarray, steps: int = 60_000) -> list[dict]:
+    """Cycles over 1 ms and the smallest clearance in each minute of control steps."""
+    out = []
+    for k in range(0, len(cycle_us), steps):
+        c, d = cycle_us[k : k + steps], clearance[k : k + steps]
+        out.append({"minute": k // steps + 1, "overruns": int(np.count_nonzero(c > 1000.0)),
+                    "cycles": len(c), "min_clearance_m": float(np.min(d))})  # fmt: skip
+    return out
+
+
+def memory_growth(rss: np.ndarray) -> dict[str, float]:
+    """Resident MiB of each process at the end of minute 1 and at the end, and the growth."""
+    rss = rss[np.isfinite(rss[:, 0])]
+    first = rss[min(60, len(rss) - 1)]
+    last = rss[-1]
+    out = {}
+    for j, who in enumerate(("control", "planner")):
+        if np.isfinite(first[j]) and np.isfinite(last[j]):
+            out[f"{who}_rss_mb_minute_1"] = float(first[j])
+            out[f"{who}_rss_mb_end"] = float(last[j])
+            out[f"{who}_rss_growth_mb"] = float(last[j] - first[j])
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--minutes", type=float, default=10.0)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-pin", action="store_true")
+    ap.add_argument("--json", type=Path)
+    a = ap.parse_args()
+    sc = load_scenario(str(SCENARIO)).model_copy(update={"duration": 60.0 * a.minutes})
+    res = run_scenario(sc, load_robot_config(), a.seed, progress=True, realtime=True,
+                       pin=not a.no_pin)  # fmt: skip
+    s, log = res.summary, res.log
+    minutes = per_minute(log["cycle_us"], log["clearance"])
+    mem = memory_growth(log["rss_mb"])
+    first, last = minutes[0]["overruns"], minutes[-1]["overruns"]
+    print(f"soak: {a.minutes:g} min of {sc.name} (seed {a.seed}), {s['planner']['legs'] + 1} legs")
+    print(f"  collisions {s['collisions']} (goal 0); smallest clearance "
+          f"{1e3 * s['min_clearance_m']:.1f} mm (goal >= margin - 2 = "
+          f"{1e3 * s['safety_margin_m'] - 2:.0f} mm); limit violations "
+          f"{sum(s['limit_violations'].values())}; QP fallbacks "
+          f"{s['control']['qp_fallbacks']}")  # fmt: skip
+    for m in minutes:
+        print(f"  minute {m['minute']:2d}: cycles over 1 ms {m['overruns']:5d} of {m['cycles']} "
+              f"({100 * m['overruns'] / m['cycles']:.2f}%), smallest clearance "
+              f"{1e3 * m['min_clearance_m']:.1f} mm")  # fmt: skip
+    print(f"  overruns, last minute against the first: {last} vs {first} "
+          f"(ratio {last / max(first, 1):.2f}; goal: not growing)")
+    for who in ("control", "planner"):
+        if f"{who}_rss_growth_mb" in mem:
+            print(f"  {who} process resident memory: {mem[f'{who}_rss_mb_minute_1']:.1f} MiB after "
+                  f"minute 1, {mem[f'{who}_rss_mb_end']:.1f} MiB at the end: growth "
+                  f"{mem[f'{who}_rss_growth_mb']:+.1f} MiB (goal < 50)")  # fmt: skip
+    p = s["planner"]
+    print(f"  planner: {p['replans']} re-plans, p50 {p['replan_ms_p50']:.1f} ms, p99 "
+          f"{p['replan_ms_p99']:.1f} ms, late {p['late_plans']}, failed {p['failed']}, "
+          f"{p['rate_hz_while_moving']:.0f} answers/s while obstacles move; largest gap "
+          f"{s['control']['max_gap_ms']:.1f} ms")  # fmt: skip
+    if a.json:
+        out = {"minutes": a.minutes, "seed": a.seed, "legs": p["legs"] + 1,
+               "collisions": s["collisions"], "min_clearance_m": s["min_clearance_m"],
+               "safety_margin_m": s["safety_margin_m"], "limit_violations": s["limit_violations"],
+               "qp_fallbacks": s["control"]["qp_fallbacks"], "per_minute": minutes,
+               "overruns_first_minute": first, "overruns_last_minute": last, **mem,
+               "planner": p, "control": s["control"]}  # fmt: skip
+        a.json.write_text(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
