@@ -1,14 +1,16 @@
 """The re-planner in its own process (DESIGN.md section 7): the control loop never waits for it.
 
-The control side sends a request (the id of the path it tracks, the command's arc length and
-speed on it, the obstacles' centres and radii) through a pipe of small arrays and polls for the
-answer between control steps; at most one request is in flight. The answer itself (a pickled
-PlanAnswer, some 60 kB) is written into a shared memory block mapped before the fork and only its
-size goes through the pipe: reading 60 kB from a socket inside a control step cost 160-200 us,
-from the shared block it is one copy (a larger answer goes through the pipe). The planner side
-joins each new geodesic onto the path the request names (controller.replanner), so an answer is
-usable as long as the command has not yet passed the join pose; a later one is counted as late
-and dropped, and the controller keeps tracking the path it has.
+The control side writes a request (the id of the path it tracks, the command's arc length and
+speed on it, the obstacles' centres and radii) into a small shared control block and bumps a
+counter; the planner process, waiting on its own core, sees it, plans, pickles its PlanAnswer
+(some 60 kB) into a shared answer block and bumps the answer counter, which the loop reads
+between control steps. Both blocks are mapped before the fork; at most one request is in flight.
+No system call on the control side: through a pipe, the request cost 117 us and the poll 17 us a
+step inside the loop (a wake-up of the other core on this VM), reading the answer from a socket
+160-200 us. The planner side joins each new geodesic onto the path the request names
+(controller.replanner), so an answer is usable as long as the command has not yet passed the join
+pose; a later one is counted as late and dropped, and the controller keeps tracking the path it
+has. The process's death is seen by `check_alive` (a waitpid), which the loop calls now and then.
 """
 
 from __future__ import annotations
@@ -47,20 +49,65 @@ class PlanAnswer:
 
 
 ANSWER_BYTES = 4 << 20  # the shared block for answers (a 200-sample path pickles to ~60 kB)
+MAX_OBSTACLES = 64  # the request's room for obstacle centres and radii
+# the shared control block: int64 counters, then float64 request fields
+_REQ_SEQ, _ANS_SEQ, _ANS_SIZE, _ANS_HOW = range(4)  # ints; _ANS_HOW 0: block, 1: pipe
+_KIND, _BASED_ON, _S, _S_DOT, _DELAY, _COUNT = range(6)  # floats, then goal, start, centres, radii
+_GOAL, _START = slice(6, 13), slice(13, 20)
+_CENTRES = slice(20, 20 + 3 * MAX_OBSTACLES)
+_RADII = slice(_CENTRES.stop, _CENTRES.stop + MAX_OBSTACLES)
+_PLAN, _LEG, _STOP = 1.0, 2.0, 3.0
+_INTS = 8
 
 
-def _send(conn: Connection, block: mmap.mmap, answer: PlanAnswer) -> None:
-    """An answer into the shared block (its size through the pipe), or all through the pipe."""
+class _Shared:
+    """The control block (counters and the current request) and the answer block, both mapped
+    before the fork, so that asking and answering need no system call: the control side writes
+    a request's fields and then bumps the request counter; the planner side, waiting on its own
+    core, sees the counter change. (Plain stores, in order: x86's memory model keeps them so.)"""
+
+    def __init__(self) -> None:
+        self.control = mmap.mmap(-1, 8 * (_INTS + _RADII.stop))
+        self.ints = np.ndarray((_INTS,), np.int64, buffer=self.control)
+        self.floats = np.ndarray((_RADII.stop,), np.float64, buffer=self.control, offset=8 * _INTS)
+        self.block = mmap.mmap(-1, ANSWER_BYTES)
+
+    def close(self) -> None:
+        del self.ints, self.floats
+        self.control.close()
+        self.block.close()
+
+
+def _send(conn: Connection, sh: _Shared, answer: object) -> None:
+    """An answer into the shared block, its size and then the answer counter into the control
+    block (too large for the block: through the pipe)."""
     data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
-    if len(data) <= len(block):
-        block[: len(data)] = data
-        conn.send(("block", len(data)))
+    if len(data) <= len(sh.block):
+        sh.block[: len(data)] = data
+        sh.ints[_ANS_SIZE], sh.ints[_ANS_HOW] = len(data), 0
+        sh.ints[_ANS_SEQ] += 1
     else:
-        conn.send(("pipe", answer))
+        sh.ints[_ANS_HOW] = 1
+        sh.ints[_ANS_SEQ] += 1
+        conn.send(answer)
 
 
-def _serve(conn: Connection, block: mmap.mmap, replanner: Replanner, cpu: int | None) -> None:
-    """The planner process: answer requests until "stop" (or the pipe closes)."""
+def _next_request(sh: _Shared, seen: int, spin: bool, parent: int) -> int:
+    """Wait for the request counter to pass `seen` (spinning on a core of its own, else polling
+    every 0.2 ms); -1 if the control process is gone."""
+    n = 0
+    while sh.ints[_REQ_SEQ] == seen:
+        n += 1
+        if not spin:
+            time.sleep(0.0002)
+        if n % (1 << 14 if spin else 1 << 8) == 0 and os.getppid() != parent:
+            return -1
+    return int(sh.ints[_REQ_SEQ])
+
+
+def _serve(conn: Connection, sh: _Shared, replanner: Replanner, cpu: int | None,
+           parent: int) -> None:  # fmt: skip
+    """The planner process: answer requests until a stop (or the control process is gone)."""
     if cpu is not None:
         os.sched_setaffinity(0, {cpu})
     # one thread each: BLAS or OpenMP workers on the planner's one core only preempt each other
@@ -71,53 +118,43 @@ def _serve(conn: Connection, block: mmap.mmap, replanner: Replanner, cpu: int | 
     gc.freeze()
     replanner.warm_up()
     paths: dict[int, PosePath] = {0: replanner.path} if replanner.path is not None else {}
-    next_id = 1
+    next_id, seen = 1, 0  # 0: the counter at the fork (a request may come during the warm-up)
     while True:
-        try:
-            msg = conn.recv()
-        except (EOFError, OSError):
+        seen = _next_request(sh, seen, cpu is not None, parent)
+        if seen < 0:
             return
-        if msg[0] == "stop":
-            conn.send(("stats", replanner.stats))
-            return
-        if msg[0] == "leg":
-            _, based_on, s, goal, start, position, radius = msg
-            t0 = time.perf_counter()
-            z = np.zeros_like(position)
-            replanner.goal = goal
-            try:
-                new = replanner.first_path(start, ObstacleState(position, z, z.copy(), radius))
-            except Exception:  # no path from here now (obstacles?): the loop asks again later
-                replanner.stats.failed += 1
-                new = None
-            ms = (time.perf_counter() - t0) * 1e3
-            if new is None:
-                _send(conn, block, PlanAnswer(-1, based_on, s, np.inf, None, ms, None, goal))
-                continue
-            paths = {next_id: new}
-            latent = replanner.geodesic.latent if replanner.geodesic is not None else None
-            _send(conn, block, PlanAnswer(next_id, based_on, s, np.inf, new, ms, latent, goal))
-            next_id += 1
-            continue
-        _, based_on, s, s_dot, position, radius, delay = msg
-        t0 = time.perf_counter()
-        replanner.path = paths.get(based_on)
-        join = replanner.join_at(s, s_dot)
+        f = sh.floats.copy()  # the request, before the control side can write the next one
+        kind, based_on, s, s_dot, delay = f[_KIND], int(f[_BASED_ON]), f[_S], f[_S_DOT], f[_DELAY]
+        k = int(f[_COUNT])
+        position, radius = f[_CENTRES][: 3 * k].reshape(k, 3), f[_RADII][:k]
         z = np.zeros_like(position)
+        obstacles = ObstacleState(position, z, z.copy(), radius)
+        if kind == _STOP:
+            _send(conn, sh, replanner.stats)
+            return
+        t0 = time.perf_counter()
+        goal, join = None, np.inf
         try:
-            new = replanner.replan(s, s_dot, ObstacleState(position, z, z.copy(), radius))
-        except Exception:  # a fault in one plan must not end the planner
+            if kind == _LEG:
+                goal = f[_GOAL].copy()
+                replanner.goal = goal
+                new = replanner.first_path(f[_START].copy(), obstacles)
+            else:
+                replanner.path = paths.get(based_on)
+                join = replanner.join_at(s, s_dot)
+                new = replanner.replan(s, s_dot, obstacles)
+        except Exception:  # a fault in one plan (or no leg from here now) must not end it
             replanner.stats.failed += 1
             new = None
         if delay > 0.0:  # fault injection (sim.faults): the answer comes this much later
             time.sleep(delay)
         ms = (time.perf_counter() - t0) * 1e3
         if new is None:
-            _send(conn, block, PlanAnswer(-1, based_on, s, join, None, ms))
+            _send(conn, sh, PlanAnswer(-1, based_on, s, join, None, ms, None, goal))
             continue
-        paths = {based_on: paths[based_on], next_id: new}  # the tracked one and the new one
+        paths = {next_id: new} if goal is not None else {based_on: paths[based_on], next_id: new}
         latent = replanner.geodesic.latent if replanner.geodesic is not None else None
-        _send(conn, block, PlanAnswer(next_id, based_on, s, join, new, ms, latent))
+        _send(conn, sh, PlanAnswer(next_id, based_on, s, join, new, ms, latent, goal))
         next_id += 1
 
 
@@ -126,19 +163,39 @@ class PlannerProcess:
 
     def __init__(self, replanner: Replanner, cpu: int | None = None) -> None:
         ctx = mp.get_context("fork")
-        self._conn, child = ctx.Pipe()
-        self._block = mmap.mmap(-1, ANSWER_BYTES)  # anonymous, shared with the forked child
-        self._proc = ctx.Process(target=_serve, args=(child, self._block, replanner, cpu),
-                                 daemon=True)  # fmt: skip
+        self._conn, child = ctx.Pipe()  # only for an answer too large for the shared block
+        self._sh = _Shared()
+        self._proc = ctx.Process(target=_serve, daemon=True,
+                                 args=(child, self._sh, replanner, cpu, os.getpid()))  # fmt: skip
         self._proc.start()
         child.close()
+        self._answers_seen = 0
         self.tracking = 0  # id of the path the controller follows (0: the first path)
         self.in_flight = False
         self.sent_at = 0.0
         self.late = 0  # answers that came after the command passed their join pose
         self.switched: PlanAnswer | None = None  # the last answer switched in
         self.answers = 0  # answers received (usable or not)
-        self.died = False  # the process ended (or its pipe broke): no more re-plans
+        self.died = False  # the process ended: no more re-plans
+
+    def _ask(self, kind: float, based_on: int, s: float, obstacles: ObstacleState,
+             s_dot: float = 0.0, delay: float = 0.0, goal=None, start=None) -> None:  # fmt: skip
+        """Write a request into the control block and bump its counter (no system call)."""
+        if self.died:
+            return
+        k = len(obstacles)
+        if k > MAX_OBSTACLES:
+            raise ValueError(f"the planner process takes at most {MAX_OBSTACLES} obstacles")
+        f = self._sh.floats
+        f[_KIND], f[_BASED_ON], f[_S], f[_S_DOT], f[_DELAY], f[_COUNT] = (
+            kind, based_on, s, s_dot, delay, k)  # fmt: skip
+        f[_CENTRES][: 3 * k] = obstacles.position.ravel()
+        f[_RADII][:k] = obstacles.radius
+        if goal is not None:
+            f[_GOAL], f[_START] = goal, start
+        self._sh.ints[_REQ_SEQ] += 1
+        self.in_flight = True
+        self.sent_at = time.perf_counter()
 
     def request(
         self,
@@ -151,49 +208,41 @@ class PlannerProcess:
         """Ask for a re-plan from the command at arc length s of the tracked path (or of the
         path `based_on`: an answer read but not yet switched in); `delay`: fault injection, the
         planner answers that many seconds later."""
-        if self.died:
-            return
         path_id = self.tracking if based_on is None else based_on
-        try:
-            self._conn.send(("plan", path_id, s, s_dot, obstacles.position.copy(),
-                             obstacles.radius.copy(), float(delay)))  # fmt: skip
-        except OSError:  # BrokenPipeError among them: the process is gone
-            self.died = True
-            return
-        self.in_flight = True
-        self.sent_at = time.perf_counter()
+        self._ask(_PLAN, path_id, s, obstacles, s_dot, delay)
 
     def request_leg(
         self, s: float, goal: np.ndarray, start: np.ndarray, obstacles: ObstacleState
     ) -> None:
         """Ask for the first path of a new leg, from the pose `start` (the command at rest, at
         arc length s of the tracked path) to `goal`."""
-        if self.died:
-            return
-        try:
-            self._conn.send(("leg", self.tracking, s, np.asarray(goal, dtype=float),
-                             np.asarray(start, dtype=float), obstacles.position.copy(),
-                             obstacles.radius.copy()))  # fmt: skip
-        except OSError:
-            self.died = True
-            return
-        self.in_flight = True
-        self.sent_at = time.perf_counter()
+        self._ask(_LEG, self.tracking, s, obstacles, goal=goal, start=start)
+
+    def _receive(self) -> object | None:
+        """The next answer if the planner has written one (a counter read, no system call)."""
+        sh = self._sh
+        if sh.ints[_ANS_SEQ] == self._answers_seen:
+            return None
+        self._answers_seen = int(sh.ints[_ANS_SEQ])
+        if sh.ints[_ANS_HOW] == 1:
+            return self._conn.recv()
+        # unpickled straight from the block (the arrays are copied out of it); the planner
+        # writes the block again only after the next request, sent after this returns
+        return pickle.loads(sh.block[: int(sh.ints[_ANS_SIZE])])
 
     def poll(self, s_now: float) -> PlanAnswer | None:
         """The answer if one has arrived and is still usable (a path, for the path tracked, and
         the command at s_now has not passed its join pose), else None. Never blocks. The caller
         switches a usable answer in with `accept`."""
+        if not self.in_flight:
+            return None
         try:
-            if not self.in_flight or not self._conn.poll():
-                return None
-            how, value = self._conn.recv()
+            ans = self._receive()
         except (EOFError, OSError):  # the process is gone: the controller keeps its path
             self.died, self.in_flight = True, False
             return None
-        # unpickled straight from the block (the arrays are copied out of it); the child
-        # writes the block again only after the next request, sent after this returns
-        ans: PlanAnswer = pickle.loads(self._block[:value]) if how == "block" else value
+        if ans is None:
+            return None
         self.in_flight = False
         self.answers += 1
         if ans.path is None or ans.based_on != self.tracking:
@@ -212,18 +261,29 @@ class PlannerProcess:
         """Stop the process; returns its ReplanStats (None if it had died)."""
         stats = None
         try:
-            while self.in_flight and self._conn.poll(1.0):
-                self._conn.recv()
-                self.in_flight = False
-            self._conn.send(("stop",))
-            if self._conn.poll(2.0):
-                _, stats = self._conn.recv()
-        except (EOFError, OSError, BrokenPipeError):
+            t0 = time.perf_counter()
+            while self.in_flight and not self.died and time.perf_counter() - t0 < 2.0:
+                if self._receive() is not None:
+                    self.in_flight = False
+                elif not self._proc.is_alive():
+                    break
+                time.sleep(0.001)
+            if not self.died and self._proc.is_alive():
+                self._ask(_STOP, 0, 0.0, ObstacleState.empty())
+                t0 = time.perf_counter()
+                while time.perf_counter() - t0 < 2.0 and self._proc.is_alive():
+                    got = self._receive()
+                    if got is not None:
+                        stats = got
+                        break
+                    time.sleep(0.001)
+        except (EOFError, OSError):
             pass
         self._proc.join(timeout=2.0)
         if self._proc.is_alive():
             self._proc.kill()
-        self._block.close()
+        self._conn.close()
+        self._sh.close()
         return stats
 
     @property

@@ -213,7 +213,7 @@ class AsyncReplans:
         if cmd is None:
             return
         proc = self.proc
-        if proc.died or (i % 10 == 0 and not proc.check_alive()):
+        if proc.died or (i % 50 == 0 and not proc.check_alive()):
             self.loss.brake(i, ctrl)
             return
         if self._pending is not None:

@@ -65,7 +65,7 @@ def test_planner_process_killed_in_real_time(robot_cfg):
     fault = check_safe(res, "planner_killed")
     p = res.summary["planner"]
     assert p["planner_died"] and p["braked_at_step"] is not None
-    assert 1000 <= p["braked_at_step"] <= 1100, fault["how"]  # seen within 0.1 s
+    assert 1000 <= p["braked_at_step"] <= 1200, fault["how"]  # seen within 0.2 s
 
 
 @pytest.mark.slow
