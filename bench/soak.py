@@ -41,6 +41,19 @@ def per_minute(cycle_us: np.ndarray, clearance: np.ndarray, steps: int = 60_000)
     return out
 
 
+def closest_moment(log: dict[str, np.ndarray], dt: float = 1e-3) -> dict[str, float]:
+    """When the clearance was smallest, and what the loop did in the half second before: the
+    largest gap between control cycles and the QP's braking fallbacks."""
+    i = int(np.argmin(log["clearance"]))
+    k0 = max(0, i - round(0.5 / dt))
+    cycles = log["cycle_us"][k0 : i + 1]
+    fallbacks = np.flatnonzero(log["fallback"])
+    return {"time_s": i * dt, "clearance_m": float(log["clearance"][i]),
+            "cycle_us_max_before": float(cycles.max()),
+            "fallbacks_before": int(np.count_nonzero(log["fallback"][k0 : i + 1])),
+            "fallback_times_s": (fallbacks[:20] * dt).round(3).tolist()}  # fmt: skip
+
+
 def memory_growth(rss: np.ndarray) -> dict[str, float]:
     """Resident MiB of each process at the end of minute 1 and at the end, and the growth."""
     rss = rss[np.isfinite(rss[:, 0])]
@@ -68,6 +81,7 @@ def main() -> None:
     s, log = res.summary, res.log
     minutes = per_minute(log["cycle_us"], log["clearance"])
     mem = memory_growth(log["rss_mb"])
+    closest = closest_moment(log)
     first, last = minutes[0]["overruns"], minutes[-1]["overruns"]
     print(f"soak: {a.minutes:g} min of {sc.name} (seed {a.seed}), {s['planner']['legs'] + 1} legs")
     print(f"  collisions {s['collisions']} (goal 0); smallest clearance "
@@ -75,6 +89,10 @@ def main() -> None:
           f"{1e3 * s['safety_margin_m'] - 2:.0f} mm); limit violations "
           f"{sum(s['limit_violations'].values())}; QP fallbacks "
           f"{s['control']['qp_fallbacks']}")  # fmt: skip
+    print(f"  smallest clearance at {closest['time_s']:.3f} s; in the 0.5 s before it the longest "
+          f"cycle took {closest['cycle_us_max_before'] / 1e3:.1f} ms and "
+          f"{closest['fallbacks_before']} steps fell back to braking (all fallbacks at "
+          f"{closest['fallback_times_s']} s)")  # fmt: skip
     for m in minutes:
         print(f"  minute {m['minute']:2d}: cycles over 1 ms {m['overruns']:5d} of {m['cycles']} "
               f"({100 * m['overruns'] / m['cycles']:.2f}%), smallest clearance "
@@ -97,6 +115,7 @@ def main() -> None:
                "safety_margin_m": s["safety_margin_m"], "limit_violations": s["limit_violations"],
                "qp_fallbacks": s["control"]["qp_fallbacks"], "per_minute": minutes,
                "overruns_first_minute": first, "overruns_last_minute": last, **mem,
+               "closest": closest,
                "planner": p, "control": s["control"]}  # fmt: skip
         a.json.write_text(json.dumps(out, indent=1))
 
