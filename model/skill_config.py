@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import Field
+from pydantic import Field, PrivateAttr
 
 from model.config_io import CONFIG_DIR, StrictModel, load_config
 
@@ -49,6 +49,14 @@ class TrainingConfig(StrictModel):
 
 class SkillConfig(StrictModel):
     name: str
+    _source: str | None = PrivateAttr(default=None)  # the file it was read from (load_skill)
+
+    def __eq__(self, other: object) -> bool:
+        """Equal contents (where a skill was read from does not count)."""
+        return type(other) is type(self) and self.__dict__ == other.__dict__
+
+    def __hash__(self) -> int:
+        return hash(self.name)
     description: str = ""
     position_dim: Annotated[int, Field(ge=1, le=3)] = 3  # P
     orientation_dim: Annotated[int, Field(ge=2, le=4)] = 4  # Q (unit vectors on S^{Q-1})
@@ -70,5 +78,9 @@ def skill_path(name_or_path: str) -> Path:
 
 
 def load_skill(name_or_path: str) -> SkillConfig:
-    """A skill by name (`configs/skills/<name>.yaml`) or by file path."""
-    return load_config(skill_path(name_or_path), SkillConfig)
+    """A skill by name (`configs/skills/<name>.yaml`) or by file path (kept: later checks of
+    its sections name that file)."""
+    path = skill_path(name_or_path)
+    skill = load_config(path, SkillConfig)
+    skill._source = str(path)
+    return skill

@@ -282,7 +282,8 @@ _PARTS: dict[str, type[_GraspParts] | type[_PourParts]] = {
 
 
 def skill_source(skill: SkillConfig) -> str:
-    return f"configs/skills/{skill.name}.yaml"
+    """The file a skill was read from, for error messages (its shipped file if not read)."""
+    return skill._source or f"configs/skills/{skill.name}.yaml"
 
 
 def demo_parts(skill: SkillConfig, source: str | None = None) -> tuple[SceneSpec, DemoSpec]:
