@@ -185,6 +185,12 @@ class PathTiming:
         else:  # hold the last commanded pose, at rest, and retry next period
             self.errors += 1
             s, sd, sdd = self._s, 0.0, 0.0
+        return self._emit(path, s, sd, sdd, piece)
+
+    def _emit(
+        self, path: PosePath, s: float, sd: float, sdd: float, piece: int
+    ) -> CartesianCommand:
+        """Keep (s, s_dot, s_ddot) and return (and remember) the command the path gives there."""
         self._s, self._sd, self._sdd = s, sd, sdd
         p, q, v, w, a, al = path.evaluate(s, sd, sdd, piece)
         if self._sign < 0.0:
@@ -208,10 +214,4 @@ class PathTiming:
             self._done = True
             self.errors += res != Result.Finished
         s = min(s, path.length)
-        self._s, self._sd, self._sdd = s, sd, sdd
-        p, q, v, w, a, al = path.evaluate(s, sd, sdd, path.piece_of(s))
-        if self._sign < 0.0:
-            q = -q
-        cmd = CartesianCommand(p, q, v, w, a, al, s, sd, self._done, sdd)
-        self._last = cmd
-        return cmd
+        return self._emit(path, s, sd, sdd, path.piece_of(s))

@@ -108,25 +108,8 @@ def test_proxsuite_matches_quadprog_on_200_feasible_problems(panda, robot_cfg):
     assert worst <= 1e-5
 
 
-def test_qp_returns_impedance_torque_when_nothing_binds(panda, robot_cfg):
-    dyn = RobotDynamics(panda)
-    q = np.array(robot_cfg.impedance.posture)
-    dyn.update(q, np.zeros(7))
-    distances = LinkDistances(panda, robot_cfg.capsules)
-    distances.place(dyn)
-    cons = [TorqueLimit(robot_cfg), JointPositionLimit(robot_cfg), JointVelocityLimit(robot_cfg)]
-    qp = SafetyQP(7, 7 + robot_cfg.qp.max_distance_rows, robot_cfg.qp, cons)
-    obs = ObstacleState.empty()
-    ctx = StepContext(dyn, dyn.nle.copy(), obs, distances.compute(obs, 0.15, 24), 0.02)
-    tau_imp = dyn.nle + 0.3
-    sol = qp.solve(ctx, tau_imp)
-    assert sol.ok
-    np.testing.assert_allclose(sol.tau, tau_imp, atol=1e-6)
-
-
-def test_forced_infeasible_rows_make_proxsuite_fail_and_the_next_solve_recovers(panda, robot_cfg):
-    """The fault injection's contradictory rows: ProxSuite reports no solution (ok False, not
-    PROXQP_SOLVED); the next ordinary solve is the impedance torque again."""
+def _at_posture(panda, robot_cfg):
+    """(QP, context, impedance torque) at the posture at rest, no obstacle: nothing binds."""
     dyn = RobotDynamics(panda)
     dyn.update(np.array(robot_cfg.impedance.posture), np.zeros(7))
     distances = LinkDistances(panda, robot_cfg.capsules)
@@ -135,7 +118,20 @@ def test_forced_infeasible_rows_make_proxsuite_fail_and_the_next_solve_recovers(
     qp = SafetyQP(7, 7 + robot_cfg.qp.max_distance_rows, robot_cfg.qp, cons)
     obs = ObstacleState.empty()
     ctx = StepContext(dyn, dyn.nle.copy(), obs, distances.compute(obs, 0.15, 24), 0.02)
-    tau_imp = dyn.nle + 0.3
+    return qp, ctx, dyn.nle + 0.3
+
+
+def test_qp_returns_impedance_torque_when_nothing_binds(panda, robot_cfg):
+    qp, ctx, tau_imp = _at_posture(panda, robot_cfg)
+    sol = qp.solve(ctx, tau_imp)
+    assert sol.ok
+    np.testing.assert_allclose(sol.tau, tau_imp, atol=1e-6)
+
+
+def test_forced_infeasible_rows_make_proxsuite_fail_and_the_next_solve_recovers(panda, robot_cfg):
+    """The fault injection's contradictory rows: ProxSuite reports no solution (ok False, not
+    PROXQP_SOLVED); the next ordinary solve is the impedance torque again."""
+    qp, ctx, tau_imp = _at_posture(panda, robot_cfg)
     assert qp.solve(ctx, tau_imp).ok
     bad = qp.solve(ctx, tau_imp, infeasible=True)
     assert not bad.ok and bad.status != "PROXQP_SOLVED"
