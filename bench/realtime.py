@@ -8,13 +8,21 @@ planner process costs the control loop.
 
 Goals: control cycles (re-plan poll, control step, MuJoCo step) over 1 ms <= 0.5%, no gap between
 control steps over 5 ms, the planner answering >= 100 times a second while obstacles move.
+
+Before the runs, the host itself is measured the same way: a loop that does nothing but read the
+clock, on the control loop's core, for as long as a run. Its largest gap is the longest time the
+machine took that core away (another vCPU's turn on a shared host, interrupts): no control loop
+on that core can have a shorter largest gap.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
+import os
 import sys
+import time
 from pathlib import Path
 
 # run as a script, this file's folder comes first on sys.path and bench/planner.py would shadow
@@ -34,6 +42,32 @@ def _run(name: str, seconds: float, pin: bool, planner: bool) -> dict:
     path = sc.path.model_copy(update={"obstacle_metric": planner})
     sc = sc.model_copy(update={"duration": seconds, "path": path})
     return run_scenario(sc, load_robot_config(), 0, progress=False, realtime=True, pin=pin).summary
+
+
+def host_gaps(seconds: float, cpu: int | None) -> dict:
+    """The gaps between consecutive clock reads of a loop that does nothing else, on `cpu`
+    (None: where the OS puts it): the largest, and how many were over 1 ms and over 5 ms."""
+    before = os.sched_getaffinity(0)
+    if cpu is not None:
+        os.sched_setaffinity(0, {cpu})
+    gc.disable()
+    try:
+        clock, over_1, over_5, largest = time.perf_counter_ns, 0, 0, 0
+        t = start = clock()
+        end = start + int(seconds * 1e9)
+        while t < end:
+            now = clock()
+            gap = now - t
+            if gap > 1_000_000:
+                over_1 += 1
+                over_5 += gap > 5_000_000
+                largest = max(largest, gap)
+            t = now
+    finally:
+        gc.enable()
+        os.sched_setaffinity(0, before)
+    return {"host_max_gap_ms": largest / 1e6, "host_gaps_over_1ms": over_1,
+            "host_gaps_over_5ms": over_5}  # fmt: skip
 
 
 def _figures(run: dict) -> dict:
@@ -83,12 +117,16 @@ def main() -> None:
     print(f"{args.scenario}, {args.seconds:.0f} s paced to the wall clock, pinned: {pin}")
     figures = []
     for k in range(args.repeat):
+        host = host_gaps(args.seconds, 0 if pin else None)
+        print(f"  host alone (a loop reading the clock on the loop's core): largest gap "
+              f"{host['host_max_gap_ms']:.1f} ms, gaps over 1 ms {host['host_gaps_over_1ms']}, "
+              f"over 5 ms {host['host_gaps_over_5ms']}")  # fmt: skip
         run = {"with planner": _run(args.scenario, args.seconds, pin, True),
                "baseline (no planner)": _run(args.scenario, args.seconds, pin, False)}  # fmt: skip
         if args.repeat > 1:
             print(f" run {k + 1} of {args.repeat}")
         _print(run)
-        figures.append(_figures(run))
+        figures.append({**_figures(run), **host})
     median = {key: float(np.median([f[key] for f in figures])) for key in figures[0]}
     if args.repeat > 1:
         print(f" median of {args.repeat}: over 1 ms {100 * median['cycle_overrun_share']:.2f}% "

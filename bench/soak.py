@@ -88,7 +88,7 @@ def main() -> None:
           f"{1e3 * s['min_clearance_m']:.1f} mm (goal >= margin - 2 = "
           f"{1e3 * s['safety_margin_m'] - 2:.0f} mm); limit violations "
           f"{sum(s['limit_violations'].values())}; QP fallbacks "
-          f"{s['control']['qp_fallbacks']}")  # fmt: skip
+          f"{s['control']['qp_fallbacks']} {s['control']['qp_fallback_reasons']}")  # fmt: skip
     print(f"  smallest clearance at {closest['time_s']:.3f} s; in the 0.5 s before it the longest "
           f"cycle took {closest['cycle_us_max_before'] / 1e3:.1f} ms and "
           f"{closest['fallbacks_before']} steps fell back to braking (all fallbacks at "
@@ -97,8 +97,10 @@ def main() -> None:
         print(f"  minute {m['minute']:2d}: cycles over 1 ms {m['overruns']:5d} of {m['cycles']} "
               f"({100 * m['overruns'] / m['cycles']:.2f}%), smallest clearance "
               f"{1e3 * m['min_clearance_m']:.1f} mm")  # fmt: skip
-    print(f"  overruns, last minute against the first: {last} vs {first} "
-          f"(ratio {last / max(first, 1):.2f}; goal: not growing)")
+    print(
+        f"  overruns, last minute against the first: {last} vs {first} "
+        f"(ratio {last / max(first, 1):.2f}; goal: not growing)"
+    )
     for who in ("control", "planner"):
         if f"{who}_rss_growth_mb" in mem:
             print(f"  {who} process resident memory: {mem[f'{who}_rss_mb_minute_1']:.1f} MiB after "

@@ -1,7 +1,9 @@
 """One control step, state in, torque out: timing -> impedance -> distances -> safety QP.
 
-Never waits for anything and never returns a non-finite or out-of-range torque: a failed QP or a
-non-finite intermediate result falls back to braking (damping within the torque window), counted.
+Never waits for anything and never returns a non-finite or out-of-range torque: a failed QP falls
+back to the relaxed QP (controller.relaxed_qp: the barriers soft, the torque window hard), and if
+that fails too, or an intermediate result is non-finite, to braking (damping within the torque
+window); each counted, with its reason.
 """
 
 from __future__ import annotations
@@ -48,12 +50,16 @@ class StepInfo:
     path_done: bool
     part_us: dict[str, float] = field(default_factory=dict)
     obstacle_active: bool = False  # the QP's obstacle-distance constraint held the arm back
+    relaxed: bool = False  # a fallback step that sent the relaxed QP's torque (else it braked)
 
 
 @dataclass
 class ControllerCounters:
     steps: int = 0
     qp_fallbacks: int = 0
+    # why each fallback: ProxSuite's status (e.g. PROXQP_MAX_ITER_REACHED) or "non-finite"
+    fallback_reasons: dict[str, int] = field(default_factory=dict)
+    relaxed: int = 0  # of the fallbacks: the relaxed QP's torque sent (the others braked)
     numerical_faults: int = 0
     timing_errors: int = 0
 
@@ -134,18 +140,25 @@ class CartesianController:
         t4 = time.perf_counter()
         window = self.torque_limit.bounds(self.tau_prev)
         fallback = active = False
+        reason = "non-finite"
         if np.isfinite(tau_imp).all():
             ctx = StepContext(dyn, self.tau_prev, obstacles, pairs, self.barrier_margin)
             sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric, self.force_infeasible)
             tau = sol.tau
             fallback, active = not sol.ok, sol.obstacle_active
+            reason = sol.status if not sol.ok else reason
+            relaxed = sol.relaxed and np.isfinite(tau).all()
         else:
             c.numerical_faults += 1
-            fallback = True
+            fallback, relaxed = True, False
         if fallback or not np.isfinite(tau).all():
             c.qp_fallbacks += 1
+            c.fallback_reasons[reason] = c.fallback_reasons.get(reason, 0) + 1
             fallback = True
-            tau = self.brake_torque(window)
+            if relaxed:  # the barriers as nearly kept as the torque window allows
+                c.relaxed += 1
+            else:
+                tau = self.brake_torque(window)
         tau = np.clip(tau, *window)
         self.tau_prev = tau
         t5 = time.perf_counter()
@@ -157,7 +170,7 @@ class CartesianController:
             "qp": (t5 - t4) * 1e6,
         }
         info = self._info(tau.copy(), cmd, pairs.min_distance, len(pairs.distance), fallback, parts)
-        info.obstacle_active = active
+        info.obstacle_active, info.relaxed = active, fallback and relaxed
         return info
 
     def _info(

@@ -20,6 +20,7 @@ from proxsuite import proxqp
 
 from controller.constraints import INF, ObstacleDistance, StepContext
 from controller.kernels import qp_objective
+from controller.relaxed_qp import RelaxedQP
 from controller.robot_config import QPConfig
 
 ACTIVE_DUAL = 1e-6  # a row whose multiplier exceeds this binds (100x the configured eps_abs)
@@ -33,6 +34,8 @@ class QPSolution:
     status: str
     iterations: int
     obstacle_active: bool = False  # an obstacle-distance row binds: the QP holds the arm back
+    relaxed: bool = False  # not solved, but the relaxed problem was (controller.relaxed_qp)
+    slack: float = 0.0  # then: the barriers' largest violation, m/s^2 or rad/s^2
 
 
 class SafetyQP:
@@ -62,6 +65,7 @@ class SafetyQP:
         self.l_box = np.full(nv, -INF)
         self.u_box = np.full(nv, INF)
         self._distance_rows = slice(0, 0)  # the obstacle-distance constraint's rows, this step
+        self.relaxed = RelaxedQP(nv, n_rows, cfg.eps_abs, cfg.eps_primal_infeasible)
 
     def assemble(self, ctx: StepContext) -> None:
         """Fill C, l, u, l_box, u_box from the constraints (too many rows is an error)."""
@@ -111,6 +115,8 @@ class SafetyQP:
         infeasible: bool = False,
     ) -> QPSolution:
         """Closest safe torque to `tau_imp`; `ok` is False if ProxSuite did not solve it.
+        Then the problem with its barriers made soft is solved (controller.relaxed_qp):
+        `relaxed` and its torque if it was, else the failed iterate (never to be sent).
         infeasible: fault injection, the last two rows made contradictory (ddq_0 >= 1 and
         ddq_0 <= -1), so that ProxSuite really meets a problem it cannot solve."""
         self.assemble(ctx)
@@ -152,7 +158,14 @@ class SafetyQP:
         self._initialised = ok  # a failed iterate is a poor warm start
         rows = self._distance_rows
         active = ok and rows.stop > rows.start and bool(np.any(np.abs(res.z[rows]) > ACTIVE_DUAL))
-        return QPSolution(ok, tau, ddq, res.info.status.name, int(res.info.iter), active)
+        sol = QPSolution(ok, tau, ddq, res.info.status.name, int(res.info.iter), active)
+        if not ok:
+            sol.relaxed, ddq, sol.slack = self.relaxed.solve(
+                H, g, self.C, self.l, self.u, self.l_box, self.u_box, rows
+            )
+            if sol.relaxed:
+                sol.ddq, sol.tau = ddq, ctx.dyn.M @ ddq + ctx.dyn.nle
+        return sol
 
     def _solved(self) -> bool:
         res = self.qp.results

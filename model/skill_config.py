@@ -57,6 +57,7 @@ class SkillConfig(StrictModel):
 
     def __hash__(self) -> int:
         return hash(self.name)
+
     description: str = ""
     position_dim: Annotated[int, Field(ge=1, le=3)] = 3  # P
     orientation_dim: Annotated[int, Field(ge=2, le=4)] = 4  # Q (unit vectors on S^{Q-1})

@@ -65,7 +65,7 @@ def fault_report(
                                f"the QP's obstacle rows bound on {bound} steps")  # fmt: skip
         elif f.type == "qp_infeasible":
             i0, i1 = round(f.at / dt), round((f.at + f.duration) / dt)
-            fell = int(np.count_nonzero(log["fallback"][i0:i1]))
+            fell = int(np.count_nonzero(log["fallback"][i0:i1] & ~log["relaxed"][i0:i1]))
             how = f"{fell} of {i1 - i0} forced steps fell back to braking (damping, torque window)"
             handled[k] = (safe and fell == i1 - i0 > 0, how)
         elif f.type == "sensor_noise":

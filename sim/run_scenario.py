@@ -195,6 +195,7 @@ def _run(
         "clearance": np.full(n, np.inf),
         "qp_pairs": np.zeros(n, dtype=np.int16),
         "fallback": np.zeros(n, dtype=bool),
+        "relaxed": np.zeros(n, dtype=bool),  # of the fallbacks: the relaxed QP's torque sent
         "qp_obstacle_active": np.zeros(n, dtype=bool),  # an obstacle-distance row bound
         "step_us": np.zeros(n),
         "obstacle_position": np.zeros((n, k_obs, 3)),
@@ -265,6 +266,7 @@ def _run(
             log["clearance"][i] = info.min_clearance
             log["qp_pairs"][i] = info.n_pairs
             log["fallback"][i] = info.fallback
+            log["relaxed"][i] = info.relaxed
             log["qp_obstacle_active"][i] = info.obstacle_active
             log["step_us"][i] = step_us
             log["obstacle_position"][i] = obs.position
@@ -419,6 +421,8 @@ def summarise(
             "step_us_max": float(np.max(step_us)),
             "deadline_misses": int(np.count_nonzero(step_us > DEADLINE_US)),
             "qp_fallbacks": ctrl.counters.qp_fallbacks,
+            "qp_fallback_reasons": dict(ctrl.counters.fallback_reasons),
+            "qp_relaxed": ctrl.counters.relaxed,  # of the fallbacks: not braked (relaxed QP)
             # steps at which the QP's obstacle-distance barrier held the arm back (bound)
             "qp_obstacle_active_steps": int(np.count_nonzero(log["qp_obstacle_active"])),
             "numerical_faults": ctrl.counters.numerical_faults,

@@ -1,4 +1,5 @@
-"""The control step fails safe: an infeasible QP brakes (counted), a NaN state never leaks."""
+"""The control step fails safe: an infeasible QP falls back to its relaxed problem or brakes
+(counted), a NaN state never leaks."""
 
 from __future__ import annotations
 
@@ -19,21 +20,34 @@ def _controller(robot_cfg, panda, q):
     return ctrl
 
 
-def test_obstacle_inside_the_margin_brakes_within_limits(robot_cfg, panda):
+def test_obstacle_inside_the_margin_falls_back_within_limits(robot_cfg, panda):
     q = np.array(robot_cfg.impedance.posture)
     dq = np.array([0.0, 0.4, 0.0, -0.4, 0.0, 0.3, 0.0])
     ctrl = _controller(robot_cfg, panda, q)
     ctrl.step(q, dq, ObstacleState.empty())
     tau_prev = ctrl.tau_prev.copy()
-    # a sphere appears overlapping the hand, approaching it: no torque in the 1 Nm window helps
+    # a sphere appears overlapping the hand, approaching it: no torque in the 1 Nm window
+    # keeps the barrier, so the strict QP fails and the relaxed one (barriers soft) answers
     tcp = ctrl.dyn.tcp_position
     v = -1.0 * np.ones((1, 3))
     obs = ObstacleState(tcp[None] + [0.0, 0.0, 0.02], v, np.zeros((1, 3)), np.array([0.05]))
     info = ctrl.step(q, dq, obs)
     assert info.fallback and ctrl.counters.qp_fallbacks == 1
+    assert next(iter(ctrl.counters.fallback_reasons)).startswith("PROXQP_")  # its status
+    assert info.relaxed and ctrl.counters.relaxed == 1
     assert np.all(np.isfinite(info.tau))
     assert np.all(np.abs(info.tau) <= np.array(robot_cfg.torque_limit))
     assert np.all(np.abs(info.tau - tau_prev) <= robot_cfg.torque_rate_limit * 1e-3 + 1e-9)
+    # it violates the obstacle barrier rows less than braking would
+    dyn, rows = ctrl.dyn, ctrl.qp._distance_rows
+    G, lower = ctrl.qp.C[rows], ctrl.qp.l[rows]
+    brake = ctrl.brake_torque(ctrl.torque_limit.bounds(tau_prev))
+    sent, braked = (np.linalg.solve(dyn.M, t - dyn.nle) for t in (info.tau, brake))
+    assert np.min(G @ sent - lower) > np.min(G @ braked - lower) + 0.1
+    print(
+        f"\nbarrier violation: relaxed {-np.min(G @ sent - lower):.2f}, braking "
+        f"{-np.min(G @ braked - lower):.2f} m/s^2"
+    )
 
 
 def test_nan_state_is_counted_and_never_reaches_the_robot(robot_cfg, panda):

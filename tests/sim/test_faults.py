@@ -106,6 +106,7 @@ def test_qp_forced_infeasible_falls_back_to_braking(robot_cfg):
     fault = check_safe(res, "qp_infeasible")
     assert fault["how"].startswith("100 of 100")
     assert res.summary["control"]["qp_fallbacks"] >= 100
+    assert res.summary["control"]["qp_relaxed"] == 0  # its rows are hard in the relaxed QP too
     assert not res.log["fallback"][:1000].any() and res.log["fallback"][1000:1100].all()
     assert res.summary["success"]  # and then it goes on to the goal
 

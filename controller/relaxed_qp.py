@@ -1,0 +1,82 @@
+"""The safety QP's first fallback: the same problem with its barrier rows made soft.
+
+When the safety QP (controller.safety_qp) has no solution within its budget, its barriers cannot
+all hold this step: an obstacle closing faster than the 1 Nm-per-step torque window lets the arm
+retreat, or a state already past a barrier. Braking alone ignores the obstacles. This problem
+keeps the torque window hard (the real arm's limit) and relaxes every barrier row, the
+obstacle-distance rows and the joint position and velocity bounds, by one common slack s >= 0:
+
+    minimise 1/2 (ddq - ddq_imp)^T H (ddq - ddq_imp) + 1/2 rho s^2
+    subject to  torque rows:           l_t <= M ddq <= u_t          (hard)
+                obstacle rows:         G ddq + s >= l_d
+                joint bounds:          l_box - s <= ddq <= u_box + s
+
+so the torque sent violates the barriers by as little as the torque window allows (rho large: the
+largest violation first, tracking second). Any other row (e.g. the rows of the qp_infeasible
+fault) stays hard; if this problem cannot be solved either, the controller brakes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from proxsuite import proxqp
+
+from controller.constraints import INF
+
+SLACK_WEIGHT = 1e3  # rho relative to the largest diagonal entry of H (at 1e6 ProxSuite stalls)
+MAX_ITER = 200  # a rare step: more iterations than the strict QP's budget
+
+
+class RelaxedQP:
+    """A ProxSuite dense QP over (ddq, s) for the rows of a SafetyQP (sizes fixed)."""
+
+    def __init__(self, nv: int, n_rows: int, eps_abs: float, eps_primal_inf: float) -> None:
+        self.nv, self.n_rows = nv, n_rows
+        self.m = n_rows + 2 * nv  # the strict rows, then the joint bounds as rows
+        self.qp = proxqp.dense.QP(nv + 1, 0, self.m, True, proxqp.dense.HessianType.Dense)
+        s = self.qp.settings
+        s.eps_abs, s.eps_rel, s.eps_primal_inf = eps_abs, 0.0, eps_primal_inf
+        s.max_iter, s.verbose = MAX_ITER, False
+        self.H = np.zeros((nv + 1, nv + 1))
+        self.g = np.zeros(nv + 1)
+        self.C = np.zeros((self.m, nv + 1))
+        self.l = np.full(self.m, -INF)
+        self.u = np.full(self.m, INF)
+        self.l_box = np.full(nv + 1, -INF)
+        self.u_box = np.full(nv + 1, INF)
+        self.l_box[nv] = 0.0  # s >= 0
+
+    def solve(
+        self,
+        H: np.ndarray,
+        g: np.ndarray,
+        C: np.ndarray,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        l_box: np.ndarray,
+        u_box: np.ndarray,
+        soft: slice,
+    ) -> tuple[bool, np.ndarray, float]:
+        """(solved, ddq, slack) of the relaxed problem; H, g, C, lo, hi, l_box, u_box are the
+        strict QP's, `soft` its rows that get the slack (the obstacle-distance rows, lower
+        bounds only)."""
+        nv, r = self.nv, self.n_rows
+        self.H[:nv, :nv] = H
+        self.H[nv, nv] = SLACK_WEIGHT * max(float(np.max(np.diag(H))), 1e-9)
+        self.g[:nv] = g
+        self.C[:r, :nv], self.l[:r], self.u[:r] = C, lo, hi
+        self.C[:r, nv] = 0.0
+        self.C[soft, nv] = 1.0
+        eye = np.eye(nv)
+        # l_box - s <= ddq:  ddq + s >= l_box;  ddq <= u_box + s:  ddq - s <= u_box
+        self.C[r : r + nv, :nv], self.C[r : r + nv, nv] = eye, 1.0
+        self.l[r : r + nv], self.u[r : r + nv] = l_box, INF
+        self.C[r + nv :, :nv], self.C[r + nv :, nv] = eye, -1.0
+        self.l[r + nv :], self.u[r + nv :] = -INF, u_box
+        qp = self.qp
+        qp.init(self.H, self.g, None, None, self.C, self.l, self.u, self.l_box, self.u_box)
+        qp.solve()
+        res = qp.results
+        x = np.array(res.x)
+        ok = res.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED and bool(np.isfinite(x).all())
+        return ok, x[:nv], float(x[nv]) if ok else np.inf
