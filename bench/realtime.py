@@ -95,7 +95,8 @@ def _print(run: dict) -> None:
     print(f"  planner: {p['replans']} plans, replan ms p50 {p['replan_ms_p50']:.1f} p99 "
           f"{p['replan_ms_p99']:.1f} max {p['replan_ms_max']:.1f}; answered "
           f"{p['rate_hz_while_moving']:.0f} /s while obstacles move (goal >= 100); late "
-          f"{p['late_plans']}")  # fmt: skip
+          f"{p['late_plans']}; reads or switches left to a later cycle "
+          f"{p['deferred']}")  # fmt: skip
     f = _figures(run)
     print(f"  overrun share with / without the planner process: {f['cycle_overrun_share']:.4f} / "
           f"{f['baseline_cycle_overrun_share']:.4f}")  # fmt: skip

@@ -50,6 +50,7 @@ class PlanAnswer:
 
 ANSWER_BYTES = 4 << 20  # the shared block for answers (a 200-sample path pickles to ~60 kB)
 MAX_OBSTACLES = 64  # the request's room for obstacle centres and radii
+POLL_S = 0.0002  # the planner process looks at the request counter this often when idle
 # the shared control block: int64 counters, then float64 request fields
 _REQ_SEQ, _ANS_SEQ, _ANS_SIZE, _ANS_HOW = range(4)  # ints; _ANS_HOW 0: block, 1: pipe
 _KIND, _BASED_ON, _S, _S_DOT, _DELAY, _COUNT = range(6)  # floats, then goal, start, centres, radii
@@ -94,12 +95,17 @@ def _send(conn: Connection, sh: _Shared, answer: object) -> None:
 
 def _next_request(sh: _Shared, seen: int, spin: bool, parent: int) -> int:
     """Wait for the request counter to pass `seen` (spinning on a core of its own, else polling
-    every 0.2 ms); -1 if the control process is gone."""
+    every POLL_S); -1 if the control process is gone. (A busy other vCPU slows the control
+    loop's step on this VM by about a fifth, a spinning one too: step p50 308 -> 375 us and
+    468 -> 541 us without the planner, a Python loop spinning on the other core. But a planner
+    that sleeps when idle, or after 5 ms of spinning, computes its next plans slower: over 6
+    rounds of 9 s of pour_dynamic, 86 answers/s against 97 spinning, and cycles over 1 ms
+    3.2% against 1.7%, the medians.)"""
     n = 0
     while sh.ints[_REQ_SEQ] == seen:
         n += 1
         if not spin:
-            time.sleep(0.0002)
+            time.sleep(POLL_S)
         if n % (1 << 14 if spin else 1 << 8) == 0 and os.getppid() != parent:
             return -1
     return int(sh.ints[_REQ_SEQ])
@@ -217,6 +223,11 @@ class PlannerProcess:
         """Ask for the first path of a new leg, from the pose `start` (the command at rest, at
         arc length s of the tracked path) to `goal`."""
         self._ask(_LEG, self.tracking, s, obstacles, goal=goal, start=start)
+
+    @property
+    def answer_waiting(self) -> bool:
+        """Whether an answer has been written and not yet read (a counter read)."""
+        return self.in_flight and self._sh.ints[_ANS_SEQ] != self._answers_seen
 
     def _receive(self) -> object | None:
         """The next answer if the planner has written one (a counter read, no system call)."""

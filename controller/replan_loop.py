@@ -5,6 +5,7 @@ continues the timing from the current command."""
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -15,6 +16,15 @@ from controller.interface import ObstacleState
 from controller.planner_process import PlanAnswer, PlannerProcess
 from controller.replanner import Replanner, ReplanStats
 from planner.geodesic import PlanningError
+
+# what reading an answer (unpickling its path) and switching it in (projecting the command onto
+# it) usually costs inside the loop, microseconds (measured on the pour paths: 160-340 and 123
+# p50). A cycle with less time left than that leaves it to the next one, but at most
+# MAX_DEFERRED cycles in a row (on a machine whose every cycle is that slow, answers still
+# come in; each deferral also delays the next request).
+READ_US = 300.0
+SWITCH_US = 250.0
+MAX_DEFERRED = 2
 
 
 def _percentiles(ms: list[float]) -> dict[str, float]:
@@ -198,17 +208,22 @@ class AsyncReplans:
         self.loss = PlannerLoss()
         self.legs = 0  # legs of a repeated skill begun after the first
         self._leg_retry = 0
+        self.deferred = 0  # reads and switches left to a later step (too little time left)
+        self._deferred_run = 0  # of them, in the cycles just before this one
 
     def kill(self) -> None:
         """Fault injection: the planner process is killed (SIGKILL)."""
         self.proc.kill()
 
-    def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
+    def step(
+        self, i: int, ctrl: CartesianController, obs: ObstacleState, budget_us: float = math.inf
+    ) -> None:
         """One control step's share: switch in the answer read last step, or read an answer
         (and ask at once for the next plan, from the command's place on the new path), or ask
         again. Reading (unpickling) and switching (projecting the command onto the new path)
-        each cost about 0.2 ms inside the loop, so they happen in two steps, never one; the join
-        pose lies at least 1 cm ahead, the command moves under 0.3 mm a step."""
+        each cost about 0.2 ms inside the loop, so they happen in two steps, never one, and only
+        in a step with `budget_us` left for them (READ_US, SWITCH_US; else a later step does
+        it): the join pose lies at least 1 cm ahead, the command moves under 0.3 mm a step."""
         cmd = ctrl.timing.last_command
         if cmd is None:
             return
@@ -217,6 +232,8 @@ class AsyncReplans:
             self.loss.brake(i, ctrl)
             return
         if self._pending is not None:
+            if self._defer(budget_us, SWITCH_US):
+                return
             ans, self._pending = self._pending, None
             if cmd.s >= ans.join_s:  # (the request based on it will be answered in vain)
                 proc.late += 1
@@ -228,6 +245,8 @@ class AsyncReplans:
                 self.legs += 1
             if ans.latent is not None:
                 self.curves.add(i, ans.latent)
+            return
+        if proc.answer_waiting and self._defer(budget_us, READ_US):
             return
         was = proc.in_flight
         self._pending = proc.poll(cmd.s)
@@ -243,6 +262,15 @@ class AsyncReplans:
                 or not self.replanner.obstacles_moved(obs)):  # fmt: skip
             return
         self._ask(i, cmd.s, cmd.s_dot, obs)
+
+    def _defer(self, budget_us: float, cost_us: float) -> bool:
+        """Whether to leave a read or switch costing about `cost_us` to a later cycle."""
+        if budget_us >= cost_us or self._deferred_run >= MAX_DEFERRED:
+            self._deferred_run = 0
+            return False
+        self.deferred += 1
+        self._deferred_run += 1
+        return True
 
     def leg(self, i: int, ctrl: CartesianController, goal: np.ndarray, obs: ObstacleState) -> None:
         """At rest at the end of a path: ask the planner process for the next leg, from the
@@ -274,5 +302,6 @@ class AsyncReplans:
         out = _summary(stats, self.proc.late, "realtime")
         out.update({f"answer_{k}": v for k, v in _percentiles(self.wall_ms).items()})
         out["answers"] = len(self.wall_ms)
+        out["deferred"] = self.deferred
         out.update(self.loss.figures(self.proc.died), legs=self.legs)
         return out

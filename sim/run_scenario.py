@@ -30,6 +30,7 @@ from sim.resident_memory import resident_mb
 from sim.scenario import GeodesicPath, Scenario
 
 DEADLINE_US = 1000.0
+TAIL_US = 80.0  # a real-time cycle's work after its re-plan share: contacts and logging
 
 
 @dataclass
@@ -238,7 +239,7 @@ def _run(
                     replans.delay = faults.planner_delay(i)
                 ctrl.force_infeasible = faults.qp_infeasible(i)
             seen = feed.accept(faults.obstacle_feed(i, robot.read_obstacles()))
-            if replans is not None and i > 0:
+            if replans is not None and i > 0 and not realtime:
                 r0 = time.perf_counter()
                 replans.step(i, ctrl, seen)
                 log["replan_us"][i] = (time.perf_counter() - r0) * 1e6
@@ -250,6 +251,13 @@ def _run(
                 replans.leg(i, ctrl, legs[(replans.legs + 1) % 2], seen)
             robot.write_torque(info.tau)
             robot.step()
+            if replans is not None and i > 0 and realtime:
+                # at the end of the cycle, reading or switching in an answer only if the time
+                # left in this millisecond allows (controller.replan_loop.READ_US, SWITCH_US)
+                r0 = time.perf_counter()
+                left_us = dt * 1e6 - (r0 - c0) * 1e6 - TAIL_US
+                replans.step(i, ctrl, seen, budget_us=left_us)
+                log["replan_us"][i] = (time.perf_counter() - r0) * 1e6
             now = robot.robot_obstacle_contacts()
             collisions += len(now - contacts_now)
             contact_steps += bool(now)

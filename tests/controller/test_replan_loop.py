@@ -1,5 +1,6 @@
-"""The replan loops' bookkeeping: the planner's rate while obstacles move, and the latent
-curves kept for the run's figure (a bounded number, the last one always)."""
+"""The replan loops' bookkeeping: the planner's rate while obstacles move, the latent curves
+kept for the run's figure (a bounded number, the last one always), and the real-time loop's
+leaving a read or switch to a later cycle when too little of the millisecond is left."""
 
 from __future__ import annotations
 
@@ -8,7 +9,13 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from controller.replan_loop import CurveLog, rate_while_moving
+from controller.replan_loop import (
+    MAX_DEFERRED,
+    READ_US,
+    AsyncReplans,
+    CurveLog,
+    rate_while_moving,
+)
 
 
 def test_curve_log_keeps_one_per_interval_and_the_last():
@@ -30,3 +37,15 @@ def test_rate_counts_answers_over_the_moving_steps():
     answers = list(range(205, 600, 10)) + [700, 800]  # 40 while moving, 2 after
     assert rate_while_moving(answers, pos, dt) == pytest.approx(40 / (399 * dt))
     assert rate_while_moving(answers, np.zeros((n, 1, 3)), dt) == 0.0
+
+
+def test_a_short_cycle_defers_a_read_but_not_for_long():
+    loop = AsyncReplans.__new__(AsyncReplans)  # the bookkeeping only: no planner process
+    loop.deferred, loop._deferred_run = 0, 0
+    assert not loop._defer(READ_US + 1.0, READ_US)  # time enough: done now
+    # too little time left: left to the next cycles, at most MAX_DEFERRED in a row
+    assert [loop._defer(0.0, READ_US) for _ in range(MAX_DEFERRED + 1)] == [True] * MAX_DEFERRED + [
+        False
+    ]
+    assert loop.deferred == MAX_DEFERRED
+    assert loop._defer(0.0, READ_US)  # the count starts again after one was done
