@@ -43,7 +43,7 @@ def per_minute(cycle_us: np.ndarray, clearance: np.ndarray, steps: int = 60_000)
 
 def closest_moment(log: dict[str, np.ndarray], dt: float = 1e-3) -> dict[str, float]:
     """When the clearance was smallest, and what the loop did in the half second before: the
-    largest gap between control cycles and the QP's braking fallbacks."""
+    largest gap between control cycles and the QP's fallbacks (relaxed QP or braking)."""
     i = int(np.argmin(log["clearance"]))
     k0 = max(0, i - round(0.5 / dt))
     cycles = log["cycle_us"][k0 : i + 1]
@@ -51,6 +51,8 @@ def closest_moment(log: dict[str, np.ndarray], dt: float = 1e-3) -> dict[str, fl
     return {"time_s": i * dt, "clearance_m": float(log["clearance"][i]),
             "cycle_us_max_before": float(cycles.max()),
             "fallbacks_before": int(np.count_nonzero(log["fallback"][k0 : i + 1])),
+            "braked_before": int(np.count_nonzero(log["fallback"][k0 : i + 1]
+                                                  & ~log["relaxed"][k0 : i + 1])),
             "fallback_times_s": (fallbacks[:20] * dt).round(3).tolist()}  # fmt: skip
 
 
@@ -88,10 +90,13 @@ def main() -> None:
           f"{1e3 * s['min_clearance_m']:.1f} mm (goal >= margin - 2 = "
           f"{1e3 * s['safety_margin_m'] - 2:.0f} mm); limit violations "
           f"{sum(s['limit_violations'].values())}; QP fallbacks "
-          f"{s['control']['qp_fallbacks']} {s['control']['qp_fallback_reasons']}")  # fmt: skip
+          f"{s['control']['qp_fallbacks']} {s['control']['qp_fallback_reasons']}, of them "
+          f"relaxed {s['control']['qp_relaxed']}, braked "
+          f"{s['control']['qp_fallbacks'] - s['control']['qp_relaxed']}")  # fmt: skip
     print(f"  smallest clearance at {closest['time_s']:.3f} s; in the 0.5 s before it the longest "
           f"cycle took {closest['cycle_us_max_before'] / 1e3:.1f} ms and "
-          f"{closest['fallbacks_before']} steps fell back to braking (all fallbacks at "
+          f"{closest['fallbacks_before']} steps fell back ({closest['braked_before']} of them to "
+          f"braking, the others to the relaxed QP; all fallbacks at "
           f"{closest['fallback_times_s']} s)")  # fmt: skip
     for m in minutes:
         print(f"  minute {m['minute']:2d}: cycles over 1 ms {m['overruns']:5d} of {m['cycles']} "
