@@ -46,13 +46,13 @@ def closest_moment(log: dict[str, np.ndarray], dt: float = 1e-3) -> dict[str, fl
     largest gap between control cycles and the QP's fallbacks (relaxed QP or braking)."""
     i = int(np.argmin(log["clearance"]))
     k0 = max(0, i - round(0.5 / dt))
-    cycles = log["cycle_us"][k0 : i + 1]
+    before = slice(k0, i + 1)
+    fell, relaxed = log["fallback"][before], log["relaxed"][before]
     fallbacks = np.flatnonzero(log["fallback"])
     return {"time_s": i * dt, "clearance_m": float(log["clearance"][i]),
-            "cycle_us_max_before": float(cycles.max()),
-            "fallbacks_before": int(np.count_nonzero(log["fallback"][k0 : i + 1])),
-            "braked_before": int(np.count_nonzero(log["fallback"][k0 : i + 1]
-                                                  & ~log["relaxed"][k0 : i + 1])),
+            "cycle_us_max_before": float(log["cycle_us"][before].max()),
+            "fallbacks_before": int(np.count_nonzero(fell)),
+            "braked_before": int(np.count_nonzero(fell & ~relaxed)),
             "fallback_times_s": (fallbacks[:20] * dt).round(3).tolist()}  # fmt: skip
 
 

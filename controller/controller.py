@@ -139,22 +139,22 @@ class CartesianController:
         )
         t4 = time.perf_counter()
         window = self.torque_limit.bounds(self.tau_prev)
-        fallback = active = False
+        fallback = active = relaxed = False
         reason = "non-finite"
         if np.isfinite(tau_imp).all():
             ctx = StepContext(dyn, self.tau_prev, obstacles, pairs, self.barrier_margin)
             sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric, self.force_infeasible)
-            tau = sol.tau
-            fallback, active = not sol.ok, sol.obstacle_active
-            reason = sol.status if not sol.ok else reason
-            relaxed = sol.relaxed and np.isfinite(tau).all()
+            tau, active = sol.tau, sol.obstacle_active
+            if not sol.ok:
+                fallback, relaxed, reason = True, sol.relaxed, sol.status
         else:
             c.numerical_faults += 1
-            fallback, relaxed = True, False
+            fallback = True
         if fallback or not np.isfinite(tau).all():
             c.qp_fallbacks += 1
             c.fallback_reasons[reason] = c.fallback_reasons.get(reason, 0) + 1
             fallback = True
+            relaxed = relaxed and bool(np.isfinite(tau).all())
             if relaxed:  # the barriers as nearly kept as the torque window allows
                 c.relaxed += 1
             else:
@@ -170,7 +170,7 @@ class CartesianController:
             "qp": (t5 - t4) * 1e6,
         }
         info = self._info(tau.copy(), cmd, pairs.min_distance, len(pairs.distance), fallback, parts)
-        info.obstacle_active, info.relaxed = active, fallback and relaxed
+        info.obstacle_active, info.relaxed = active, relaxed
         return info
 
     def _info(

@@ -10,6 +10,7 @@ import math
 from collections.abc import Callable, Iterator
 from contextlib import redirect_stderr, redirect_stdout
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import yaml
@@ -55,6 +56,34 @@ def assert_rejected(o: Outcome, prog: str, *needles: str) -> str:
     for n in needles:
         assert n in lines[0], f"{n!r} not in {lines[0]!r}"
     return lines[0]
+
+
+def mutated_file_check(
+    folder: Path,
+    main: Callable[[list[str]], int],
+    prog: str,
+    argv_of: Callable[[Path], list[str]],
+    assert_clean: Callable[[Path], None],
+    needle_of: Callable[[Any], str] = lambda m: m.needle,
+) -> Callable[[tuple[str, Any]], None]:
+    """The oracle for one (name, Mutation): the mutated text written to a fresh file under
+    `folder`, `main` called on argv_of(file), rejected by a line naming that file, and
+    `assert_clean(folder)` (no output left) once the file is removed again."""
+    seen = [0]
+
+    def check(case: tuple[str, Any]) -> None:
+        name, m = case
+        seen[0] += 1
+        f = folder / f"{name}-{seen[0]}.yaml"
+        f.write_bytes(m.text.encode())
+        try:
+            o = call(main, argv_of(f))
+        finally:
+            f.unlink()
+        assert str(f) in assert_rejected(o, prog, needle_of(m))
+        assert_clean(folder)
+
+    return check
 
 
 def run_examples(strategy: st.SearchStrategy, check: Callable[[Any], None], n: int) -> int:

@@ -14,7 +14,13 @@ from hypothesis import strategies as st
 from model.config_io import CONFIG_DIR
 from sim.cli import run_controller
 from sim.pose_checks import REACH, SHOULDER
-from tests.bad_input import Mutation, assert_rejected, call, dump, run_examples, yaml_mutations
+from tests.bad_input import (
+    Mutation,
+    dump,
+    mutated_file_check,
+    run_examples,
+    yaml_mutations,
+)
 
 SCENARIOS = ("grasp_static_obstacle", "scripted_free", "scripted_crossing_obstacle")
 SCENARIO_REQUIRED = [
@@ -90,24 +96,16 @@ def no_runs(monkeypatch, tmp_path):
     return tmp_path
 
 
+def _no_run_output(folder: Path) -> None:
+    assert not (folder / "runs").exists(), "a run folder was left behind"
+    assert not [p for p in folder.iterdir() if p.suffix != ".yaml"], "output left behind"
+
+
 def _check(folder: Path, argv_of, needle_of=lambda m: m.needle):
-    """The oracle for one mutated file, written to a fresh file under `folder`."""
-    seen = [0]
-
-    def check(case: tuple[str, Mutation]) -> None:
-        name, m = case
-        seen[0] += 1
-        f = folder / f"{name}-{seen[0]}.yaml"
-        f.write_bytes(m.text.encode())
-        try:
-            o = call(run_controller, argv_of(f))
-        finally:
-            f.unlink()
-        assert str(f) in assert_rejected(o, "run-controller", needle_of(m))
-        assert not (folder / "runs").exists(), "a run folder was left behind"
-        assert not [p for p in folder.iterdir() if p.suffix != ".yaml"], "output left behind"
-
-    return check
+    """The oracle for one mutated file given to run-controller, written under `folder`."""
+    return mutated_file_check(
+        folder, run_controller, "run-controller", argv_of, _no_run_output, needle_of
+    )
 
 
 def test_malformed_scenario_yaml(no_runs):

@@ -13,7 +13,11 @@ from hypothesis import strategies as st
 
 from model.config_io import CONFIG_DIR
 from sim.demos_cli import demos_main
-from tests.bad_input import Mutation, assert_rejected, call, run_examples, yaml_mutations
+from tests.bad_input import (
+    mutated_file_check,
+    run_examples,
+    yaml_mutations,
+)
 
 SKILLS = ("grasp", "pour")
 REQUIRED = [
@@ -76,19 +80,13 @@ def test_malformed_skill_yaml(no_recording):
         ).map(lambda m, s=s: (s, m))
         for s in SKILLS
     ]
-    seen = [0]
+    out = folder / "demos.npz"
 
-    def check(case: tuple[str, Mutation]) -> None:
-        name, m = case
-        seen[0] += 1
-        f = folder / f"{name}-{seen[0]}.yaml"
-        f.write_bytes(m.text.encode())
-        out = folder / "demos.npz"
-        try:
-            o = call(demos_main, ["--skill", str(f), "--out", str(out), "--quiet"])
-        finally:
-            f.unlink()
-        assert str(f) in assert_rejected(o, "geoskill demos", m.needle)
+    def nothing_written(folder: Path) -> None:
         assert not out.exists() and not list(folder.iterdir()), "output left behind"
 
+    check = mutated_file_check(
+        folder, demos_main, "geoskill demos",
+        lambda f: ["--skill", str(f), "--out", str(out), "--quiet"], nothing_written,
+    )  # fmt: skip
     assert run_examples(st.one_of(strategies), check, 150) >= 150
