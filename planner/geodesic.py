@@ -4,11 +4,12 @@ Start and goal poses are encoded (encoder mean). The search enters the graph fro
 code along straight segments to the 3 x 3 nodes around it and leaves it the same way to either
 of the goal's two codes (one per sign of its quaternion), so one search keeps the shorter
 geodesic. The node path is then shortcut (runs of nodes replaced by a straight latent segment
-where that is no longer, which removes the grid's zig-zag; the candidates are screened on the
-graph's interpolated decodings, and only decoded lengths decide) and smoothed by a monotone
-cubic through the remaining points, parametrised by cumulative Riemannian length, sampled and
-decoded into positions and unit quaternions (w first). Run time uses numpy, scipy and compiled
-code only.
+where that is no longer, which removes the grid's zig-zag) and smoothed by a monotone cubic
+through the remaining points, parametrised by cumulative Riemannian length, sampled and decoded
+into positions and unit quaternions (w first). Decoded, at run time, means interpolated on the
+graph's decoded field (LatentGraph.interpolate: within 0.1 mm and 0.01 degrees of the model's
+decoder, 30-40 times faster), and decoded by the model only where a point lies outside the
+graph's box. Run time uses numpy, scipy and compiled code only.
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ class Geodesic:
     orientation: np.ndarray  # (N, Q) unit, w first, sign continuous along the path
     latent: np.ndarray  # (N, 2) the latent curve
     arc_length: np.ndarray  # (N,) cumulative TCP path length, metres
-    length: float  # Riemannian length of the sampled curve (with the obstacles' metric)
+    length: float  # Riemannian length of the sampled curve, obstacles' metric (run-time decoding)
     graph_length: float  # length of the graph's node path
     goal_sign: int  # +1: the goal quaternion as given, -1: its negative
     half: int = 1  # the half-plane whose graph it was planned on (LatentGraph.half)
@@ -200,15 +201,27 @@ class GeodesicPlanner:
         reached = int(mine[0] if exit_k < len(links[1][0]) else mine[-1])
         return path, length, reached
 
+    def _decode(self, z: np.ndarray) -> Decoded:
+        """The decodings at latent points z (B, 2): interpolated on the active graph's field
+        inside its box, the model's decoder for the points outside it."""
+        g = self._g
+        inside = g.inside(z)
+        if inside.all():
+            return g.interpolate(z)
+        if not inside.any():
+            return self.vae.decode(z)
+        d = Decoded.stack([g.interpolate(z[inside]), self.vae.decode(z[~inside])])
+        return d.take(np.argsort(np.r_[np.flatnonzero(inside), np.flatnonzero(~inside)]))
+
     def _links(self, codes: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """For each latent point: the nodes of the 3 x 3 block around it and the lengths of the
         straight segments to them (sampled at the point, the midpoint and the node; inf where a
-        segment enters a hard obstacle's keep-out). One decoder call for all."""
+        segment enters a hard obstacle's keep-out). One decoding for all."""
         g = self._g
         blocks = [g.block_around(z) for z in codes]
         sizes = [len(b) for b in blocks]
         nodes, owner = np.concatenate(blocks), np.repeat(np.arange(len(codes)), sizes)
-        d = self.vae.decode(np.vstack([codes, 0.5 * (codes[owner] + g.nodes[nodes])]))
+        d = self._decode(np.vstack([codes, 0.5 * (codes[owner] + g.nodes[nodes])]))
         here, mid, node = d.take(owner), d.take(slice(len(codes), None)), g.decoded.take(nodes)
         cost = pair_lengths(here, mid, g.spheres) + pair_lengths(mid, node, g.spheres)
         if g.keep_out is not None:
@@ -223,49 +236,45 @@ class GeodesicPlanner:
         runs of points dropped where the straight latent segment past them is no longer than the
         path through them, so that the grid's zig-zag goes and the curve through what is left
         stays in the valleys. Greedy: from each kept point the farthest of the candidates RUNS
-        points on (or the end, if nearer) that is no longer is taken. Every candidate is first
-        screened on the interpolated decodings (LatentGraph.interpolate, no decoder call); the
-        decoder then checks the candidates the greedy would take, in one call per round, until
-        every step it takes is decoded and no longer (or a step to the next point)."""
+        points on (or the end, if nearer) that is no longer is taken, else the next point.
+        Compiled (LatentGraph.shortcut) when every point lies in the graph's box, here
+        otherwise."""
         g = self._g
         points = np.vstack([z0, g.nodes[path], z1])
-        ends = self.vae.decode(np.stack([z0, z1]))
+        ends = self._decode(np.stack([z0, z1]))
         dec = Decoded.stack([ends.take([0]), g.decoded.take(path), ends.take([1])])
         step = segment_lengths(dec, g.spheres)
-        cum = np.r_[0.0, np.cumsum(step)]
-        cand = _candidates(len(points))
-        i, r = np.nonzero(cand >= 0)
-        limit = np.zeros(cand.shape)  # NO_LONGER x the path's length through the candidate
-        limit[i, r] = NO_LONGER * (cum[cand[i, r]] - cum[i])
-        ok = cand >= 0
-        ok[i, r] = (
-            self._straight_lengths(points[i], points[cand[i, r]], g.interpolate) <= limit[i, r]
+        if g.inside(points).all():
+            kept, seg = g.shortcut(points, step, RUNS, NO_LONGER)
+            return points[kept], seg
+        kept, seg = greedy_shortcut(
+            step, lambda i, j: self._straight_lengths(points[[i]], points[[j]])[0]
         )
-        length = np.full(cand.shape, np.nan)  # decoded lengths, where taken
-        while True:
-            chain, far = _greedy(cand, ok)
-            i = chain[far[chain] >= 0]
-            i = i[np.isnan(length[i, far[i]])]
-            if not len(i):
-                break
-            r = far[i]
-            length[i, r] = self._straight_lengths(points[i], points[cand[i, r]], self.vae.decode)
-            ok[i, r] = length[i, r] <= limit[i, r]
-        r = far[chain]
-        kept = np.r_[0, np.where(r >= 0, cand[chain, r], chain + 1)]
-        return points[kept], np.where(r >= 0, length[chain, r], step[chain])
+        return points[kept], seg
 
-    def _straight_lengths(
+    def _straight_lengths(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Riemannian lengths of the straight latent segments from each of a to the same row of
+        b, sampled at about the grid's spacing and decoded at run time; inf where one enters a
+        hard obstacle's keep-out. Those in the graph's box in one compiled pass
+        (LatentGraph.straight_lengths), the others by _sampled_lengths."""
+        g = self._g
+        inside = g.inside(a) & g.inside(b)
+        out = np.empty(len(a))
+        out[inside] = g.straight_lengths(a[inside], b[inside])
+        if not inside.all():
+            out[~inside] = self._sampled_lengths(a[~inside], b[~inside], self._decode)
+        return out
+
+    def _sampled_lengths(
         self, a: np.ndarray, b: np.ndarray, decode: Callable[[np.ndarray], Decoded]
     ) -> np.ndarray:
-        """Riemannian lengths of the straight latent segments from each of a to the same row of
-        b, sampled at about the grid's spacing and decoded by `decode` in one call (inf where
-        one enters a hard obstacle's keep-out)."""
+        """_straight_lengths with any `decode`, sample arrays and all."""
         g = self._g
         counts = np.maximum(2, np.ceil(np.linalg.norm(b - a, axis=1) / g.spacing).astype(int) + 1)
         starts = np.r_[0, np.cumsum(counts)[:-1]]
         frac = (np.arange(counts.sum()) - np.repeat(starts, counts)) / np.repeat(counts - 1, counts)
-        d = decode(np.repeat(a, counts, axis=0) + frac[:, None] * np.repeat(b - a, counts, axis=0))
+        z = np.repeat(a, counts, axis=0) + frac[:, None] * np.repeat(b - a, counts, axis=0)
+        d = decode(z)
         seg = segment_lengths(d, g.spheres)
         out = np.add.reduceat(seg, starts)  # each run's sum; the joints between runs excluded:
         joints = np.cumsum(counts)[:-1] - 1
@@ -292,7 +301,7 @@ class GeodesicPlanner:
             t = np.r_[np.stack([t[:-1], 0.5 * (t[:-1] + t[1:])], 1).ravel(), t[-1]]
         u = np.linspace(0.0, t[-1], self.samples)
         for latent in _interpolations(t, points, u):
-            d = self.vae.decode(latent)
+            d = self._decode(latent)
             if not self._g.violates_keep_out(d.mu):
                 break
         else:
@@ -326,10 +335,10 @@ class GeodesicPlanner:
 
     def _off_manifold(self, poses, codes: np.ndarray) -> list[str]:
         """A warning for each pose whose reconstruction through the model (from its code, the
-        encoder mean, one decoder call for all) is poor."""
+        encoder mean, decoded in one call for all) is poor."""
         P = self.vae.position_dim
         x, q = np.stack([p[:P] for p, _ in poses]), np.stack([p[P:] for p, _ in poses])
-        d = self.vae.decode(codes)
+        d = self._decode(codes)
         err_m = np.linalg.norm(d.mu - x, axis=1)
         c = np.minimum(1.0, np.abs(np.sum(d.m * q, axis=1)))
         err_deg = np.degrees((2.0 if q.shape[1] == 4 else 1.0) * np.arccos(c))
@@ -341,26 +350,26 @@ class GeodesicPlanner:
         ]
 
 
-def _candidates(n: int) -> np.ndarray:
-    """(n - 1, len(RUNS)) the shortcut candidates from each of n points i: the point RUNS on,
-    or the last one if nearer; -1 where that is not past i + 1 or repeats a shorter run's."""
-    i = np.arange(n - 1)[:, None]
-    j = np.minimum(i + np.array(RUNS), n - 1)
-    repeat = np.c_[np.zeros((n - 1, 1), dtype=bool), j[:, 1:] == j[:, :-1]]
-    return np.where((j > i + 1) & ~repeat, j, -1)
-
-
-def _greedy(cand: np.ndarray, ok: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(the points the greedy shortcut steps from, starting at 0; for every point the column
-    of its farthest candidate still `ok`, -1 if none is: then it steps to the next point)."""
-    n, R = cand.shape
-    far = np.where(ok.any(axis=1), R - 1 - np.argmax(ok[:, ::-1], axis=1), -1)
-    nxt = np.where(far >= 0, cand[np.arange(n), far], np.arange(1, n + 1)).tolist()
-    chain, i = [], 0
-    while i < n:
-        chain.append(i)
-        i = nxt[i]
-    return np.array(chain), far
+def greedy_shortcut(
+    step: np.ndarray, straight: Callable[[int, int], float]
+) -> tuple[np.ndarray, np.ndarray]:
+    """decoded_field.greedy_shortcut in Python, for points off the graph's box: (indices of
+    the points kept, lengths of the segments between them), given the path's lengths between
+    n points, step (n - 1,), and `straight`(i, j), the length of the straight segment."""
+    cum = np.r_[0.0, np.cumsum(step)]
+    kept, seg, i, n = [0], [], 0, len(cum)
+    while i < n - 1:
+        nxt, length = i + 1, step[i]
+        for j in dict.fromkeys(min(i + r, n - 1) for r in reversed(RUNS)):
+            if j > i + 1:
+                length_ij = straight(i, j)
+                if length_ij <= NO_LONGER * (cum[j] - cum[i]):
+                    nxt, length = j, length_ij
+                    break
+        kept.append(nxt)
+        seg.append(length)
+        i = nxt
+    return np.array(kept), np.array(seg)
 
 
 def _interpolations(t: np.ndarray, points: np.ndarray, u: np.ndarray):

@@ -6,10 +6,11 @@ encoder puts q and -q of every pose in the two half-planes (model.vae), and eith
 same pose, so a graph need only span one: spanning both would halve the grid's resolution. The
 two halves decode differently, though, so GeodesicPlanner can search a graph of each. Every node
 and every edge midpoint is decoded once, at build time, and so is a grid FINE times as dense,
-which LatentGraph.interpolate interpolates (the shortcut's screen, planner.geodesic), and the
-obstacle-free distances from a few landmark nodes are kept for the search's heuristic
-(planner.graph_search). An edge's weight is its length in the embedding, split in a position
-part and an orientation part so that obstacles rescale only the first:
+which LatentGraph.interpolate interpolates bicubically: the planner's decoder at run time
+(planner.geodesic), 30-40 times faster than the model's for the same points. The obstacle-free
+distances from a few landmark nodes are kept for the search's heuristic (planner.graph_search).
+An edge's weight is its length in the embedding, split in a position part and an orientation
+part so that obstacles rescale only the first:
 
     pos = |d mu|^2 + |d sigma|^2,   ori = |d m|^2 + |d s|^2,   w = sqrt(a(mu_mid) pos + ori),
 
@@ -26,11 +27,11 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit
 from scipy.spatial import cKDTree
 
 from planner.ambient import Sphere, sphere_arrays
 from planner.curve_length import embedding_parts, pair_lengths
+from planner.decoded_field import decode_on_field, greedy_shortcut, straight_lengths
 from planner.graph_search import landmark_distances
 from planner.numpy_vae import Decoded, NumpyVAE
 from planner.reweight import reweight_edges
@@ -42,7 +43,12 @@ OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))  # each undirected 8-neighbour edge 
 # sphere was cut off the graph although the 1 cm clearance leaves it reachable.)
 CUT_FACTOR = 1.5
 LANDMARKS = 8  # of the A* heuristic (planner.graph_search)
-FINE = 2  # the interpolation grid (LatentGraph.interpolate): this many steps per node spacing
+# the interpolation grid (LatentGraph.interpolate): this many steps per node spacing. Measured
+# on 2,000 points about the pour data (within a node spacing of it) at FINE = 2: positions within
+# 0.10 mm of the decoder's, orientations within 0.01 degrees, sigma within 2.5% (median; 17% at
+# the 99th percentile, where sigma climbs off the data); bilinear instead of bicubic: 1.0 mm, and
+# sigma 6.7% (median)
+FINE = 2
 DECODE_CHUNK = 4096  # decoder batch while building it (the RBF distances: B x 500 values)
 
 
@@ -103,12 +109,14 @@ class LatentGraph:
         # obstacles only lengthen edges: obstacle-free distances bound the search from below
         self.landmarks = landmark_distances(self.indptr, self.indices, self.weights, LANDMARKS)
         self.set_obstacles(())  # loads (or compiles) the re-weighting kernel now
-        self.interpolate(self.nodes[:1])  # and the interpolation's
+        self.interpolate(self.nodes[:1])  # and the field's kernels
+        self.straight_lengths(self.nodes[:1], self.nodes[1:2])
+        self.shortcut(self.nodes[:3], np.ones(2), (2,), 1.0)
         self.build_time_s = time.perf_counter() - t0
 
     def _build_field(self, fine: int) -> None:
         """The decodings on a grid `fine` times as dense as the nodes' (the nodes' own reused),
-        stacked (mu, sigma, m, s) per point, for LatentGraph.interpolate."""
+        stacked (mu, log sigma, m, log s) per point, for LatentGraph.interpolate."""
         m = fine * (self.size - 1) + 1
         axes = [np.linspace(self.lo[k], self.hi[k], m) for k in range(2)]
         g0, g1 = np.meshgrid(*axes, indexing="ij")
@@ -121,6 +129,7 @@ class LatentGraph:
             rows = rest[k : k + DECODE_CHUNK]
             self._field[rows] = _stacked(self.vae.decode(z[rows]))
         self._fine_size = m
+        self._field_scale = (m - 1) / (self.hi - self.lo)  # latent -> fine grid coordinates
 
     def _build_csr(self) -> None:
         n, E = len(self.nodes), len(self.edges)
@@ -205,14 +214,46 @@ class LatentGraph:
         return (i[:, None] * self.size + j[None]).ravel().astype(np.int64)
 
     def interpolate(self, z: np.ndarray) -> Decoded:
-        """Bilinear interpolation of the decodings on the fine grid (LatentGraph's `fine`) at
-        latent points z (B, 2), clamped into the box: a cheap stand-in for the decoder."""
-        m = self._fine_size
-        u = (np.asarray(z, dtype=float) - self.lo) * ((m - 1) / (self.hi - self.lo))
-        v = _bilinear(self._field, m, np.clip(u, 0.0, m - 1.0))
+        """The decodings at latent points z (B, 2), clamped into the box, interpolated
+        bicubically on the fine grid (LatentGraph's `fine`; planner.decoded_field)."""
         P, Q = self.vae.position_dim, self.vae.orientation_dim
-        return Decoded(*(np.ascontiguousarray(v[:, k]) for k in (
-            slice(0, P), slice(P, 2 * P), slice(2 * P, 2 * P + Q), -1)))  # fmt: skip
+        z = np.asarray(z, dtype=float).reshape(-1, 2)
+        v = decode_on_field(self._field, self._fine_size, self.lo, self._field_scale, z, P, Q)
+        return Decoded(mu=v[:, :P], sigma=v[:, P : 2 * P], m=v[:, 2 * P : 2 * P + Q], s=v[:, -1])
+
+    def _field_args(self) -> tuple:
+        return (self._field, self._fine_size, self.lo, self._field_scale, self.vae.position_dim,
+                self.vae.orientation_dim)  # fmt: skip
+
+    def _metric_args(self) -> tuple:
+        """(centres, -1 / (2 r^2), eta, squared keep-out radii or none) of the obstacles."""
+        centres, sq, eta = sphere_arrays(self.spheres, self.vae.position_dim)
+        reach2 = np.empty(0)
+        if self.keep_out is not None:
+            reach2 = np.array([sp.radius + CUT_FACTOR * self.keep_out for sp in self.spheres]) ** 2
+        return centres, sq, eta, reach2
+
+    def straight_lengths(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(S,) Riemannian lengths, with the obstacles' metric, of the straight latent segments
+        from each row of a (S, 2) to the same row of b, both in the box: sampled at about the
+        node spacing and decoded on the field (interpolate), in one compiled pass; inf where a
+        sample comes within a hard obstacle's radius plus CUT_FACTOR x its clearance."""
+        a, b = (np.ascontiguousarray(x, dtype=float).reshape(-1, 2) for x in (a, b))
+        return straight_lengths(*self._field_args(), a, b, self.spacing, *self._metric_args())
+
+    def shortcut(
+        self, points: np.ndarray, step: np.ndarray, runs: Sequence[int], no_longer: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """decoded_field.greedy_shortcut on the latent points (n, 2) in the box, step (n - 1,)
+        the lengths between them, with the obstacles' metric and keep-out."""
+        return greedy_shortcut(*self._field_args(), np.ascontiguousarray(points, dtype=float),
+                               np.ascontiguousarray(step, dtype=float),
+                               np.asarray(runs, dtype=np.int64), float(no_longer), self.spacing,
+                               *self._metric_args())  # fmt: skip
+
+    def inside(self, z: np.ndarray) -> np.ndarray:
+        """(B,) whether each latent point of z (B, 2) lies in the graph's box."""
+        return np.all((z >= self.lo) & (z <= self.hi), axis=1)
 
     def nearest_node(self, z: np.ndarray) -> int:
         """Index of the grid node nearest to latent point z (clipped into the box)."""
@@ -221,25 +262,9 @@ class LatentGraph:
         return int(ij[0]) * self.size + int(ij[1])
 
 
-@njit(cache=True)
-def _bilinear(field, m, u):
-    """(B, C) the bilinear interpolation of field (m * m, C), the values on an m x m grid (row
-    i * m + j), at grid coordinates u (B, 2) in [0, m - 1]."""
-    out = np.empty((len(u), field.shape[1]))
-    for b in range(len(u)):
-        i, j = min(int(u[b, 0]), m - 2), min(int(u[b, 1]), m - 2)
-        ti, tj = u[b, 0] - i, u[b, 1] - j
-        k = i * m + j
-        for c in range(field.shape[1]):
-            low = field[k, c] + tj * (field[k + 1, c] - field[k, c])
-            high = field[k + m, c] + tj * (field[k + m + 1, c] - field[k + m, c])
-            out[b, c] = low + ti * (high - low)
-    return out
-
-
 def _stacked(d: Decoded) -> np.ndarray:
-    """(B, 2P + Q + 1) the decoder outputs side by side: mu, sigma, m, s."""
-    return np.hstack([d.mu, d.sigma, d.m, d.s[:, None]])
+    """(B, 2P + Q + 1) the decoder outputs side by side: mu, log sigma, m, log s."""
+    return np.hstack([d.mu, np.log(d.sigma), d.m, np.log(d.s)[:, None]])
 
 
 def _grid_edges(size: int) -> np.ndarray:

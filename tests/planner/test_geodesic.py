@@ -116,9 +116,9 @@ def test_with_a_mirror_graph_the_shorter_half_plane_wins(pour_graph, pour_mirror
 
 
 def test_shortcut_keeps_only_decoded_segments_no_longer_than_the_path(planner, demos):
-    """The screened shortcut (interpolated decodings) takes no step the decoder did not check:
-    each kept segment is either one step of the point path or a straight segment whose decoded
-    length is what it reports and no longer than the path through the points it skips."""
+    """Each kept segment of the shortcut is either one step of the point path or a straight
+    segment whose (run-time) decoded length is what it reports and no longer than the path
+    through the points it skips."""
     start, goal = demos[2][0], demos[2][-1]
     planner.set_obstacles([Sphere(tuple(0.5 * (start[:3] + goal[:3])), 0.05, 20.0)])
     try:
@@ -128,14 +128,14 @@ def test_shortcut_keeps_only_decoded_segments_no_longer_than_the_path(planner, d
         g = planner._g
         kept, seg = planner._shortcut(z0, path, z1)
         points = np.vstack([z0, g.nodes[path], z1])
-        step = segment_lengths(planner.vae.decode(points), g.spheres)
+        step = segment_lengths(planner._decode(points), g.spheres)
         at = [int(np.flatnonzero(np.all(points == p, axis=1))[0]) for p in kept]
         assert at[0] == 0 and at[-1] == len(points) - 1 and np.all(np.diff(at) > 0)
         for (i, j), length in zip(itertools.pairwise(at), seg, strict=True):
             if j == i + 1:
                 assert np.isclose(length, step[i], rtol=1e-9)
             else:
-                decoded = planner._straight_lengths(points[[i]], points[[j]], planner.vae.decode)
+                decoded = planner._straight_lengths(points[[i]], points[[j]])
                 assert np.isclose(length, decoded[0], rtol=1e-9)
                 assert length <= NO_LONGER * step[i:j].sum() * (1 + 1e-12)
         assert len(kept) < len(points)  # the zig-zag went

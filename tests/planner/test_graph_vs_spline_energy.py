@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from model.dataset import load_dataset
+from planner.curve_length import segment_lengths
 from planner.geodesic import GeodesicPlanner
 from planner.spline_energy import spline_energy_geodesic
 from tests.planner.conftest import PRETRAINED
@@ -27,7 +28,9 @@ def test_graph_length_close_to_spline_energy(grasp_graph, grasp_mirror):
                            np.r_[ds.position[b], ds.orientation[b]])  # fmt: skip
         _, spline_length = spline_energy_geodesic(vae, geo.latent, n_control=10, samples=200,
                                                   max_iter=300)  # fmt: skip
-        ratios.append(geo.length / spline_length)
+        # both on the model's decoder (the planner's own length is on the graph's interpolated
+        # field, which smooths sigma's peaks: it put pair 5 within 3%, decoded it is 12.9% over)
+        ratios.append(segment_lengths(vae.decode(geo.latent)).sum() / spline_length)
     ratios = np.array(ratios)
     print(f"\ngraph / spline-energy length on 10 grasp pairs: {np.round(ratios, 3)}; "
           f"within 5%: {np.sum(ratios <= 1.05)}")  # fmt: skip

@@ -107,8 +107,9 @@ def test_search_finds_dijkstras_length(pour_graph, obstacles):
 
 
 def test_interpolation_is_exact_on_the_grid_and_close_between(pour_graph):
-    """LatentGraph.interpolate, the shortcut's screen: the node decodings at the nodes; between
-    them within a few millimetres of the decoder."""
+    """LatentGraph.interpolate, the planner's run-time decoder: the node decodings at the
+    nodes; between them within 0.5 mm and 0.1 degrees of the model's decoder, sigma within 5%
+    (median) and 40% (measured: 0.10 mm, 0.01 degrees, 2.5% and 25%)."""
     g = pour_graph
     inner = np.flatnonzero((np.arange(len(g.nodes)) % g.size < g.size - 1)
                            & (np.arange(len(g.nodes)) < g.size * (g.size - 1)))  # fmt: skip
@@ -117,7 +118,11 @@ def test_interpolation_is_exact_on_the_grid_and_close_between(pour_graph):
     for field in ("mu", "sigma", "m", "s"):
         np.testing.assert_allclose(getattr(at, field), getattr(g.decoded, field)[k], atol=1e-12)
     z = g.nodes[k] + 0.37 * g.spacing
-    assert np.abs(g.interpolate(z).mu - g.vae.decode(z).mu).max() < 5e-3
+    at, ref = g.interpolate(z), g.vae.decode(z)
+    assert np.linalg.norm(at.mu - ref.mu, axis=1).max() < 5e-4
+    assert np.degrees(2 * np.arccos(np.abs(np.sum(at.m * ref.m, axis=1)).clip(0, 1))).max() < 0.1
+    assert np.median(np.abs(at.sigma / ref.sigma - 1)) < 0.05
+    assert np.abs(at.sigma / ref.sigma - 1).max() < 0.4  # measured 0.25 here (off the data)
 
 
 def test_two_goals_stop_at_the_nearer(pour_graph):
