@@ -9,6 +9,7 @@ from controller.controller import CartesianController
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat
+from controller.relaxed_qp import RelaxedQP
 
 
 def _controller(robot_cfg, panda, q):
@@ -68,3 +69,29 @@ def test_free_step_follows_the_impedance_torque(robot_cfg, panda):
         info = ctrl.step(q, np.zeros(7), ObstacleState.empty())
         assert not info.fallback
     assert ctrl.counters.qp_fallbacks == 0
+
+
+def test_a_relaxed_episode_starts_warm_and_agrees_with_a_cold_solve(robot_cfg, panda):
+    """Held 2 cm inside an overlapping sphere, step after step falls back to the relaxed QP;
+    from the second on it starts from the last solution, to the same answer as a fresh solve of
+    the same problem, in fewer iterations in all."""
+    q = np.array(robot_cfg.impedance.posture)
+    ctrl = _controller(robot_cfg, panda, q)
+    tcp = ctrl.dyn.tcp_position
+    obs = ObstacleState(tcp[None] + [0.0, 0.0, 0.02], np.zeros((1, 3)), np.zeros((1, 3)),
+                        np.array([0.05]))  # fmt: skip
+    relaxed = ctrl.qp.relaxed
+    iterations = np.zeros((2, 8), dtype=int)  # warm (as run), cold
+    for k in range(8):
+        warm = relaxed._warm
+        info = ctrl.step(q, np.zeros(7), obs)
+        assert info.relaxed and warm == (k > 0)
+        nv, qp = relaxed.nv, ctrl.qp
+        cold = RelaxedQP(nv, relaxed.n_rows, qp.qp.settings.eps_abs, qp.qp.settings.eps_primal_inf)
+        ok, ddq, _ = cold.solve(relaxed.H[:nv, :nv], relaxed.g[:nv], qp.C, qp.l, qp.u, qp.l_box,
+                                qp.u_box, qp._distance_rows)  # fmt: skip
+        assert ok
+        np.testing.assert_allclose(info.tau, ctrl.dyn.M @ ddq + ctrl.dyn.nle, atol=1e-3)
+        iterations[:, k] = relaxed.qp.results.info.iter, cold.qp.results.info.iter
+    print(f"\nrelaxed QP iterations, warm {iterations[0].tolist()}, cold {iterations[1].tolist()}")
+    assert iterations[0, 1:].sum() < 0.8 * iterations[1, 1:].sum()  # measured 84 against 146
