@@ -20,11 +20,14 @@ class OneLineParser(argparse.ArgumentParser):
 
 def output_problem(arg: str, path: Path, suffix: str | None = None, folder: bool = False) -> str:
     """Why `path` (given as `arg`) cannot be written, or "": a wrong suffix, a file where a
-    folder is wanted or the reverse, a parent that is a file or not writable."""
+    folder is wanted or the reverse, a folder that is not empty (its old files would mix with
+    the new run's), a parent that is a file or not writable."""
     if suffix is not None and path.suffix != suffix:
         return f"{arg}: {path}: must end in {suffix}"
     if path.exists() and path.is_dir() != folder:
         return f"{arg}: {path}: is {'a file' if folder else 'a directory'}"
+    if folder and path.is_dir() and any(path.iterdir()):
+        return f"{arg}: {path}: is not empty (give a new or empty folder)"
     for parent in path.parents:
         if parent.exists():
             if not parent.is_dir():

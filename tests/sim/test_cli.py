@@ -19,6 +19,17 @@ def test_unknown_scenario_exits_2_without_output(tmp_path, capsys):
     assert not out.exists()
 
 
+def test_a_run_folder_that_is_not_empty_is_refused_and_left_alone(tmp_path, capsys):
+    out = tmp_path / "old_run"
+    out.mkdir()
+    (out / "video.mp4").write_bytes(b"an earlier run's")
+    assert run_controller(["--scenario", "scripted_free", "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert f"--out: {out}: is not empty" in err and "\n" not in err
+    assert [f.name for f in out.iterdir()] == ["video.mp4"]
+    assert (out / "video.mp4").read_bytes() == b"an earlier run's"
+
+
 def test_bad_argument_exits_2(capsys):
     try:
         run_controller(["--seed", "abc"])
