@@ -129,6 +129,18 @@ class Scenario(StrictModel):
         return self
 
     @model_validator(mode="after")
+    def _times_fit(self) -> Scenario:
+        """What is to happen at a time must happen within the run, or it would silently not."""
+        timed = [(f"faults[{k}].at", f.at) for k, f in enumerate(self.faults)]
+        if self.replace_path is not None:
+            timed.append(("replace_path.at", self.replace_path.at))
+        for key, at in timed:
+            if at >= self.duration:
+                raise ValueError(f"{key}: {at:g} s is not before the run ends (duration "
+                                 f"{self.duration:g} s)")  # fmt: skip
+        return self
+
+    @model_validator(mode="after")
     def _path_needs(self) -> Scenario:
         if self.repeat and not (isinstance(self.path, GeodesicPath) and self.path.obstacle_metric):
             raise ValueError("repeat: needs a geodesic path with its obstacle metric")

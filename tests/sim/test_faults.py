@@ -153,6 +153,7 @@ def test_obstacle_feed_keeps_the_last_valid_state():
         ([{"type": "planner_killed", "at": 1.0}] * 2, "at most one planner_killed"),
         ([{"type": "qp_infeasible", "at": 1.0, "duration": -1}], "duration"),
         ([{"type": "meteor", "at": 1.0}], "type"),
+        ([{"type": "planner_killed", "at": 10.0}], r"faults\[0\]\.at: 10 s is not before the run"),
     ],
 )
 def test_bad_fault_options_are_rejected(faults, why, tmp_path):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from controller.quaternion import quat_angle
+from model.config_io import ConfigError
 from sim.run_scenario import RunResult, run_scenario
 from sim.scenario import SCENARIO_DIR, load_scenario
 from tests.sim.scenario_checks import check_success
@@ -86,3 +87,14 @@ def test_commanded_tcp_keeps_the_timing_limits_across_the_replacement(robot_cfg)
     assert ang.max() <= lim.max_angular_velocity * 1.02
     window = slice(i_rep - 20, i_rep + 20)
     assert np.max(np.abs(np.diff(speed[window]))) < 2e-3  # no jump in commanded speed
+
+
+def test_a_replacement_after_the_run_ends_is_refused(tmp_path):
+    import yaml
+
+    data = load_scenario("scripted_free").model_dump(mode="json")
+    data["replace_path"]["at"] = data["duration"]
+    path = tmp_path / "late.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match=r"replace_path\.at: 11 s is not before the run ends"):
+        load_scenario(str(path))
