@@ -1,11 +1,14 @@
 """Multi-mode pouring (paper Fig. 6) on the shipped pour skill: from the grasp of can i to the
-pour pose over cup j, for all 9 pairs. The figures are printed. Issue 4 asks that every pair's
-geodesic stay within 3 cm of the demonstrations; measured, 7 of 9 do: the other two (can 2 to
-cups 0 and 1) leave group 2's carry for group 1's where they run 7-10 cm apart, up to 42 mm from
-the data, before the crossing where the paths meet (the decoder's sigma there is only 3-4x its
-value on the data: the model does not see the gap). What is asserted is what holds: each
-geodesic ends at its cup in the pouring orientation, within 5 cm of the data all along, and at
-least 7 of the 9 within 3 cm."""
+pour pose over cup j, for all 9 pairs. The figures are printed. Issue 4 asks that for every pair
+a geodesic exist that stays within 3 cm of the demonstrations. The direct geodesic does for 7 of
+9: the other two (can 2 to cups 0 and 1) leave group 2's carry for group 1's where they run
+7-10 cm apart, up to 42 mm from the data, before the crossing where the paths meet (the
+decoder's sigma there is only 3-4x its value on the data: the model does not see the gap). For
+those, the geodesic through a via point where the two groups' demonstrations meet (the pose of
+group i's demos nearest group j's, 1 mm counting as much as 1 degree) stays within 16 mm: 9 of
+9. Asserted: each geodesic ends at its cup in the pouring orientation; the direct ones within
+5 cm of the data all along, at least 7 of the 9 within 3 cm, and every pair within 3 cm
+directly or through its crossing."""
 
 from __future__ import annotations
 
@@ -34,7 +37,7 @@ def test_every_can_to_every_cup(pour):
     tree = cKDTree(ds.position)
     demos = ds.demo_slices()
     first_of_group = {int(ds.group[r[0]]): r for r in reversed(demos)}
-    lines, far = [], []
+    lines, far, best = [], [], []
     for i, can in enumerate(CANS):
         r = first_of_group[i]
         k = r[np.argmin(np.linalg.norm(ds.position[r] - np.r_[can, GRASP_HEIGHT], axis=1))]
@@ -43,9 +46,7 @@ def test_every_can_to_every_cup(pour):
             end = first_of_group[j][-1]
             goal = np.r_[ds.position[end], ds.orientation[end]]
             geo = planner.plan(start, goal)
-            assert not geo.warnings
-            assert np.linalg.norm(geo.position[-1] - goal[:3]) < 0.02
-            assert quat_angle_deg(geo.orientation[-1], goal[3:]) < 5.0
+            _reaches(geo, goal)
             z0, z1 = geo.latent[0], geo.latent[-1]
             line = planner.vae.decode_position(z0 + np.outer(np.linspace(0, 1, 200), z1 - z0))
             d_geo, d_line = tree.query(geo.position)[0], tree.query(line)[0]
@@ -54,7 +55,31 @@ def test_every_can_to_every_cup(pour):
                 f"  can {i} -> cup {j}: largest distance to the data {1e3 * d_geo.max():.1f} mm"
                 f" (mean {1e3 * d_geo.mean():.1f}; straight latent line {1e3 * d_line.mean():.1f})"
             )
+            best.append(d_geo.max())
+            if d_geo.max() > 0.03 and i != j:
+                via = crossing(ds, i, j)
+                geo = planner.plan(start, goal, via=[np.r_[ds.position[via], ds.orientation[via]]])
+                _reaches(geo, goal)
+                best[-1] = min(best[-1], tree.query(geo.position)[0].max())
+                lines[-1] += f"; through the crossing {1e3 * best[-1]:.1f} mm"
     print("\npour, 9 (can, cup) pairs:\n" + "\n".join(lines))
-    print(f"  within 3 cm of the data all along: {sum(d <= 0.03 for d in far)} of 9")
+    print(f"  within 3 cm of the data all along: {sum(d <= 0.03 for d in far)} of 9 directly, "
+          f"{sum(d <= 0.03 for d in best)} of 9 directly or through the crossing")  # fmt: skip
     assert max(far) <= 0.05
     assert sum(d <= 0.03 for d in far) >= 7
+    assert max(best) <= 0.03
+
+
+def _reaches(geo, goal: np.ndarray) -> None:
+    assert not geo.warnings
+    assert np.linalg.norm(geo.position[-1] - goal[:3]) < 0.02
+    assert quat_angle_deg(geo.orientation[-1], goal[3:]) < 5.0
+
+
+def crossing(ds, i: int, j: int) -> int:
+    """The row of group i's demonstrations nearest to group j's: position distance plus 1 mm per
+    degree of orientation between them."""
+    rows = [np.concatenate([r for r in ds.demo_slices() if ds.group[r[0]] == g]) for g in (i, j)]
+    dist, nearest = cKDTree(ds.position[rows[1]]).query(ds.position[rows[0]])
+    deg = quat_angle_deg(ds.orientation[rows[0]], ds.orientation[rows[1][nearest]])
+    return int(rows[0][np.argmin(dist + 1e-3 * deg)])
