@@ -131,7 +131,7 @@ class Scenario(StrictModel):
     @model_validator(mode="after")
     def _times_fit(self) -> Scenario:
         """What is to happen at a time must happen within the run, or it would silently not."""
-        timed = [(f"faults[{k}].at", f.at) for k, f in enumerate(self.faults)]
+        timed = [(f"faults[{k}].at", f.at) for k, f in enumerate(self.faults) if hasattr(f, "at")]
         if self.replace_path is not None:
             timed.append(("replace_path.at", self.replace_path.at))
         for key, at in timed:

@@ -6,6 +6,7 @@ import json
 import re
 
 import numpy as np
+import yaml
 
 from sim.cli import run_controller
 from sim.geodesic_setup import PATH_SAMPLES
@@ -105,9 +106,11 @@ def test_viewer_without_a_display_says_so_and_runs_headless(tmp_path, capsys, mo
 
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    text = (CONFIG_DIR / "scenarios" / "scripted_free.yaml").read_text()
+    data = yaml.safe_load((CONFIG_DIR / "scenarios" / "scripted_free.yaml").read_text())
+    data["duration"] = 0.3
+    del data["replace_path"]  # at 0.6 s: after this run's end
     scenario = tmp_path / "short.yaml"
-    scenario.write_text(re.sub(r"duration: [0-9.]+", "duration: 0.3", text))
+    scenario.write_text(yaml.safe_dump(data))
     out = tmp_path / "run"
     args = ["--scenario", str(scenario), "--out", str(out), "--quiet", "--viewer", "--no-video"]
     assert run_controller(args) == 0
