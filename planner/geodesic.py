@@ -262,19 +262,17 @@ class GeodesicPlanner:
         out = np.empty(len(a))
         out[inside] = g.straight_lengths(a[inside], b[inside])
         if not inside.all():
-            out[~inside] = self._sampled_lengths(a[~inside], b[~inside], self._decode)
+            out[~inside] = self._sampled_lengths(a[~inside], b[~inside])
         return out
 
-    def _sampled_lengths(
-        self, a: np.ndarray, b: np.ndarray, decode: Callable[[np.ndarray], Decoded]
-    ) -> np.ndarray:
-        """_straight_lengths with any `decode`, sample arrays and all."""
+    def _sampled_lengths(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """_straight_lengths in numpy, sample arrays and all (for segments off the box)."""
         g = self._g
         counts = np.maximum(2, np.ceil(np.linalg.norm(b - a, axis=1) / g.spacing).astype(int) + 1)
         starts = np.r_[0, np.cumsum(counts)[:-1]]
         frac = (np.arange(counts.sum()) - np.repeat(starts, counts)) / np.repeat(counts - 1, counts)
         z = np.repeat(a, counts, axis=0) + frac[:, None] * np.repeat(b - a, counts, axis=0)
-        d = decode(z)
+        d = self._decode(z)
         seg = segment_lengths(d, g.spheres)
         out = np.add.reduceat(seg, starts)  # each run's sum; the joints between runs excluded:
         joints = np.cumsum(counts)[:-1] - 1

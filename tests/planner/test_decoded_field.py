@@ -24,7 +24,7 @@ def test_straight_lengths_match_the_sampled_ones(pour_graph, hard):
     g.set_obstacles(spheres, hard=hard, clearance=0.01)
     try:
         fast = g.straight_lengths(a, b)
-        slow = planner._sampled_lengths(a, b, g.interpolate)
+        slow = planner._sampled_lengths(a, b)  # all in the box: decoded on the field
         assert np.array_equal(np.isinf(fast), np.isinf(slow))
         assert np.isinf(fast).any() == hard  # some segments enter a keep-out when it is hard
         finite = np.isfinite(fast)
