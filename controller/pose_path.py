@@ -456,6 +456,20 @@ class PosePath:
         )  # fmt: skip
         return out[0:3], out[3:7], out[7:10], out[10:13], out[13:16], out[16:19]
 
+    def poses(self, s: ArrayLike) -> Array:
+        """(len(s), 7) poses [p, q] at the scaled arc lengths s, at once: `evaluate(s)[:2]` of each
+        (in the piece holding it; past the ends, the end polynomials extrapolated)."""
+        s = np.asarray(s, dtype=float).ravel()
+        piece = np.minimum(np.searchsorted(self._stops, s, side="right"), len(self._stops) - 1)
+        iv = np.asarray(self._piece_iv)[piece]
+        brk = np.asarray(self._brk)
+        i = np.clip(np.searchsorted(brk, s, side="right") - 1, iv[:, 0], iv[:, 1] - 1)
+        x = (s - brk[i])[:, None]
+        c = self._coef[i]  # (n, 4, 7), highest power first
+        X = ((c[:, 0] * x + c[:, 1]) * x + c[:, 2]) * x + c[:, 3]
+        X[:, 3:] /= np.linalg.norm(X[:, 3:], axis=1, keepdims=True)
+        return X
+
     def project(self, position: ArrayLike, quat: ArrayLike, near: float | None = None) -> float:
         """The s whose pose is nearest (in the scaled metric) to the given pose. `near`: a guess
         of that s (within a grid step, about 1/4 of a sample spacing): only the grid points

@@ -236,7 +236,7 @@ class Replanner:
     @staticmethod
     def _poses(path: PosePath, s: np.ndarray) -> np.ndarray:
         """(len(s), 7) poses of `path` at the scaled arc lengths s."""
-        return np.array([np.concatenate(path.evaluate(float(u))[:2]) for u in s])
+        return path.poses(s)
 
     def _path_from(
         self, p: np.ndarray, q: np.ndarray, geo: Geodesic, dense: int = 0

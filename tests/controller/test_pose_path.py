@@ -253,6 +253,19 @@ def test_project_inverts_evaluate(kind: str) -> None:
 
 
 @pytest.mark.parametrize("kind", ["waypoints", "samples"])
+def test_poses_at_once_match_evaluate(kind: str) -> None:
+    path = example_path(kind)  # waypoints: several pieces, the stops between them
+    rng = np.random.default_rng(5)
+    s = np.concatenate([[0.0, path.length, -0.01, path.length + 0.01], path.stops,
+                        np.nextafter(np.array(path.stops), -1.0),
+                        rng.uniform(0, path.length, 200)])  # fmt: skip
+    got = path.poses(s)
+    want = np.array([np.concatenate(path.evaluate(u)[:2]) for u in s])
+    assert got.shape == (len(s), 7)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["waypoints", "samples"])
 def test_project_from_a_guess(kind: str) -> None:
     path = example_path(kind)
     rng = np.random.default_rng(5)

@@ -40,6 +40,9 @@ from sim.record_demos import (
 )
 
 SKILLS = CONFIG_DIR / "skills"
+# make test runs the untimed tests on two pytest-xdist workers: this file stays on one, so that
+# each skill is recorded once
+pytestmark = pytest.mark.xdist_group("recorded_demos")
 
 
 def _skill_data(name: str) -> dict:

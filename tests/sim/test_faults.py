@@ -17,6 +17,7 @@ from sim.run_scenario import RunResult, run_scenario
 from sim.scenario import Scenario, load_scenario
 
 BASE = "grasp_moving_obstacle"
+pytestmark = pytest.mark.xdist_group("fault_runs")  # on one xdist worker: `clean` is run once
 
 
 def with_faults(faults: list[dict[str, Any]], **changes: Any) -> Scenario:
@@ -69,7 +70,11 @@ def test_planner_process_killed_in_real_time(robot_cfg):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("realtime", [False, True], ids=["lockstep", "realtime"])
+@pytest.mark.parametrize(
+    "realtime",
+    [False, pytest.param(True, marks=pytest.mark.timing)],  # real time: with the timing tests
+    ids=["lockstep", "realtime"],
+)
 def test_planner_delayed_200_ms(robot_cfg, realtime):
     sc = with_faults([{"type": "planner_delay", "at": 0.0, "delay": 0.2}],
                      duration=4.0 if realtime else 10.0)  # fmt: skip
