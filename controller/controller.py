@@ -31,6 +31,7 @@ from controller.quaternion import quat_to_matrix_single
 from controller.robot_config import RobotConfig
 from controller.robot_model import PandaModel
 from controller.safety_qp import SafetyQP
+from controller.spline_kernels import warm_up as warm_up_splines
 
 PARTS = ("pinocchio", "ruckig", "impedance", "fcl", "qp")
 
@@ -76,6 +77,7 @@ class CartesianController:
     ) -> None:
         self.cfg = cfg
         warm_up()  # compiled kernels load now, not during the first control step
+        warm_up_splines()
         self.dyn = RobotDynamics(panda)
         self.timing = PathTiming(cfg.timing, cfg.control_period)
         self.impedance = ImpedanceLaw(cfg.impedance)

@@ -25,6 +25,7 @@ from controller.quaternion import (
     quat_to_rotvec,
 )
 from controller.robot_config import TimingLimits
+from controller.spline_kernels import spline_arc_length, spline_grid
 
 Array = NDArray[np.float64]
 Pose = tuple[Array, Array, Array, Array, Array, Array]
@@ -78,22 +79,17 @@ def _drop_duplicates(p: Array, q: Array, rho: float) -> tuple[Array, Array]:
     return p, q
 
 
-# ----------------------------------------------------------------------------- kinematics
-def _kinematics(X: Array, D1: Array, D2: Array) -> tuple[Array, Array, Array, Array, Array]:
-    """Vectorised (..., 7) spline value/derivatives -> q, p', p'', omega_s, omega_s'."""
-    Q, Q1, Q2 = X[..., 3:], D1[..., 3:], D2[..., 3:]
-    n2 = np.sum(Q * Q, axis=-1, keepdims=True)
-    q = Q / np.sqrt(n2)
-
-    def vec_ab_conj(A: Array, B: Array) -> Array:  # vec(A * conj(B))
-        return B[..., :1] * A[..., 1:] - A[..., :1] * B[..., 1:] - np.cross(A[..., 1:], B[..., 1:])
-
-    w_s = 2.0 * vec_ab_conj(Q1, Q) / n2
-    k = 2.0 * np.sum(Q * Q1, axis=-1, keepdims=True) / n2
-    dw_s = 2.0 * vec_ab_conj(Q2, Q) / n2 - k * w_s
-    return q, D1[..., :3], D2[..., :3], w_s, dw_s
+def _ends(start_tangent: ArrayLike | None) -> str | tuple:
+    """CubicSpline's bc_type: not-a-knot, or the first derivative clamped at the start."""
+    if start_tangent is None:
+        return "not-a-knot"
+    d = np.asarray(start_tangent, dtype=float)
+    if d.shape != (7,) or not np.all(np.isfinite(d)):
+        raise ValueError(f"start_tangent must be 7 finite numbers, got shape {d.shape}")
+    return ((1, d), "not-a-knot")
 
 
+# ----------------------------------------------------------------------------- timing
 def _braking_distance(v: float, a0: float, a_max: float, jerk: float) -> float:
     """Upper bound of the distance to stop from speed v, acceleration a0 >= 0 (jerk-limited)."""
     t1 = a0 / jerk  # bring the acceleration down to zero
@@ -153,11 +149,13 @@ class PosePath:
         pieces: Sequence[tuple[ArrayLike, ArrayLike]],
         limits: TimingLimits,
         normal_share: float = 0.5,
+        start_tangent: ArrayLike | None = None,
     ) -> None:
         """Build from pieces (s (n,) increasing, X (n, 7) = [p, q] sign-continuous), contiguous.
 
         Prefer `from_waypoints` / `from_samples`, which validate their inputs. `normal_share` is the
         part of each acceleration budget reserved for the curvature (normal) term.
+        `start_tangent`: dX/ds (7,) at the first piece's start (a clamped end; else not-a-knot).
         """
         if not 0.0 < normal_share < 1.0:
             raise ValueError("normal_share must be in (0, 1)")
@@ -170,7 +168,8 @@ class PosePath:
             X = np.asarray(X, dtype=float)
             if starts and abs(s[0] - stops[-1]) > 1e-9:
                 raise ValueError("pieces must be contiguous in s")
-            self._splines.append(CubicSpline(s, X, axis=0, bc_type="not-a-knot"))
+            self._splines.append(CubicSpline(s, X, axis=0, bc_type=_ends(start_tangent)))
+            start_tangent = None
             starts.append(float(s[0]))
             stops.append(float(s[-1]))
         if not self._splines:
@@ -243,12 +242,16 @@ class PosePath:
         *,
         normal_share: float = 0.5,
         refine: int = 2,
+        start_tangent: ArrayLike | None = None,
     ) -> PosePath:
         """A smooth curve through dense samples (N, 3) and (N, 4), as one C2 spline piece.
 
         The quaternion signs are made continuous first; s is the scaled arc length of the spline
         (chord length, refined `refine` times by Gauss quadrature; once leaves it within about
         1e-4 of the arc length, which the speed caps, computed from the derivatives, allow for).
+        `start_tangent`: dX/ds (7,) the curve must leave the first sample with (a re-plan that
+        starts on the path being tracked: `tangent` of that path there, so that the command's
+        velocity carries over; the first sample's quaternion sign is kept).
         """
         p = _validate_positions(positions, "positions")
         q = _validate_quats(quats, "quats")
@@ -262,13 +265,9 @@ class PosePath:
         X = np.concatenate([p, q], axis=1)
         s = np.concatenate([[0.0], np.cumsum(_scaled_steps(p, q, rho))])
         for _ in range(refine):  # re-parametrise on the spline's own arc length
-            cs = CubicSpline(s, X, axis=0, bc_type="not-a-knot")
-            h = np.diff(s)
-            u = s[:-1, None] + 0.5 * h[:, None] * (_GAUSS_X[None, :] + 1.0)
-            _, dp, _, w_s, _ = _kinematics(cs(u), cs(u, 1), cs(u, 2))
-            speed = np.sqrt(np.sum(dp**2, -1) + rho**2 * np.sum(w_s**2, -1))
-            s = np.concatenate([[0.0], np.cumsum(0.5 * h * (speed @ _GAUSS_W))])
-        return cls([(s, X)], limits, normal_share)
+            cs = CubicSpline(s, X, axis=0, bc_type=_ends(start_tangent))
+            s = spline_arc_length(cs.x, cs.c, _GAUSS_X, _GAUSS_W, rho)
+        return cls([(s, X)], limits, normal_share, start_tangent)
 
     # ------------------------------------------------------------------ construction helpers
     def _build_polynomials(self) -> None:
@@ -287,19 +286,12 @@ class PosePath:
 
     def _build_grid(self, share: float) -> None:
         lim = self._lim
-        frac = np.arange(_GRID_PER_INTERVAL) / _GRID_PER_INTERVAL
         grids, caps, pos, quat, piece_of, piece_grid = [], [], [], [], [], []
         max_dp, max_ws = 1.0, 1.0 / self._rho
         an_lin = share * lim.max_linear_acceleration
         an_ang = share * lim.max_angular_acceleration
         for k, cs in enumerate(self._splines):
-            x = cs.x
-            g = np.concatenate(
-                [(x[:-1, None] + frac[None, :] * np.diff(x)[:, None]).ravel(), x[-1:]]
-            )
-            q, dp, ddp, w_s, dw_s = _kinematics(cs(g), cs(g, 1), cs(g, 2))
-            sp, sw = np.linalg.norm(dp, axis=1), np.linalg.norm(w_s, axis=1)
-            cp, cw = np.linalg.norm(ddp, axis=1), np.linalg.norm(dw_s, axis=1)
+            g, p, q, sp, sw, cp, cw = spline_grid(cs.x, cs.c, _GRID_PER_INTERVAL)
             max_dp, max_ws = max(max_dp, sp.max()), max(max_ws, sw.max())
             with np.errstate(divide="ignore"):
                 cap = np.minimum.reduce(
@@ -315,7 +307,7 @@ class PosePath:
             piece_grid.append((start, start + len(g)))
             grids.append(g)
             caps.append(np.maximum(cap, 1e-4))
-            pos.append(cs(g)[:, :3])
+            pos.append(p)
             quat.append(q)
             piece_of.append(np.full(len(g), k))
         self._tangential_acc = min(
@@ -455,6 +447,15 @@ class PosePath:
             )
         )  # fmt: skip
         return out[0:3], out[3:7], out[7:10], out[10:13], out[13:16], out[16:19]
+
+    def tangent(self, s: float) -> Array:
+        """dX/ds (7,) at s of the spline's 7 numbers (position, un-normalised quaternion), in the
+        piece holding s: what `from_samples(start_tangent=...)` takes to continue this path."""
+        piece = self.piece_of(s)
+        lo, hi = self._piece_iv[piece]
+        i = max(bisect_right(self._brk, s, lo, hi) - 1, lo)
+        x = s - self._brk[i]
+        return np.array((3.0 * x * x, 2.0 * x, 1.0, 0.0)) @ self._coef[i]
 
     def poses(self, s: ArrayLike) -> Array:
         """(len(s), 7) poses [p, q] at the scaled arc lengths s, at once: `evaluate(s)[:2]` of each

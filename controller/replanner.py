@@ -28,6 +28,7 @@ from controller.quaternion import (
     quat_to_rotvec,
 )
 from controller.robot_config import TimingLimits
+from controller.spline_kernels import warm_up as warm_up_splines
 from planner.ambient import Sphere
 from planner.geodesic import Geodesic, GeodesicPlanner, PlanningError
 
@@ -207,7 +208,8 @@ class Replanner:
         p[fading], q[fading] = cross_fade(ahead, p[fading], q[fading],
                                           geo.arc_length[fading], blend)  # fmt: skip
         new = self._path_from(np.vstack([shared[:-1, :3], p]), np.vstack([shared[:-1, 3:], q]),
-                              geo, len(shared) - 1 + int(np.count_nonzero(fading)))  # fmt: skip
+                              geo, len(shared) - 1 + int(np.count_nonzero(fading)),
+                              path.tangent(s))  # fmt: skip
         if new is not None:
             self._record(t0)
         return new
@@ -216,6 +218,7 @@ class Replanner:
         """Plan from the current path's start a few times and forget the plans (in a forked
         planner process the first plans pay for copy-on-write page faults and cold caches:
         measured 60 and 36 ms against 10 ms after)."""
+        warm_up_splines()  # the paths' compiled arithmetic too
         if self.path is None:
             return
         for g in self.planner.graphs:
@@ -239,12 +242,20 @@ class Replanner:
         return path.poses(s)
 
     def _path_from(
-        self, p: np.ndarray, q: np.ndarray, geo: Geodesic, dense: int = 0
+        self,
+        p: np.ndarray,
+        q: np.ndarray,
+        geo: Geodesic,
+        dense: int = 0,
+        start_tangent: np.ndarray | None = None,
     ) -> PosePath | None:
         """The controller's path through the first `dense` samples (the shared part and the
         cross-fade of a re-plan, where the path turns from the old way to the new one) and then
         the samples at least `spacing` apart (scaled arc length; the last one always): plenty
-        for a C2 spline, at a fraction of the cost of all of them; None if not finite."""
+        for a C2 spline, at a fraction of the cost of all of them; None if not finite.
+        `start_tangent`: the tracked path's dX/ds at the first sample (a re-plan): the new path
+        leaves it in the same direction at the same rate, so the command's velocity does not
+        jump when it is switched in (with a free end it did: 8% of the speed in one step)."""
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(q))):
             self.stats.rejected += 1
             return None
@@ -254,7 +265,8 @@ class Replanner:
         arc = np.r_[0.0, np.cumsum(step)]
         grid = np.arange(0.0, arc[-1], self.settings.spacing)
         keep = np.unique(np.r_[np.arange(dense), np.searchsorted(arc, grid), len(p) - 1])
-        path = PosePath.from_samples(p[keep], q[keep], self.limits, refine=1)  # in the 10 ms
+        path = PosePath.from_samples(p[keep], q[keep], self.limits, refine=1,
+                                     start_tangent=start_tangent)  # fmt: skip
         self.path, self.geodesic = path, geo
         return path
 

@@ -80,6 +80,13 @@ def test_replan_joins_without_a_jump_and_bends_around_the_obstacle(grasp):
     t_old, t_new = old.evaluate(s_now, 1.0)[2], new.evaluate(0.0, 1.0)[2]
     cos = t_old @ t_new / (np.linalg.norm(t_old) * np.linalg.norm(t_new))
     assert cos > 0.99
+    # and the same velocity per unit s_dot, linear and angular (the timing keeps s_dot at a
+    # switch, so a change here is a jump in the commanded velocity: 8% of it, with a free end)
+    v_old = np.concatenate(old.evaluate(s_now, 1.0)[2:4])
+    v_new = np.concatenate(new.evaluate(0.0, 1.0)[2:4])
+    change = np.linalg.norm(v_new - v_old) / np.linalg.norm(v_old)
+    print(f"\nvelocity change at the join: {change:.2e}")  # 3.4e-2 with a free end
+    assert change <= 1e-6
     # it still ends at the goal, and passes the obstacle farther than the old path did
     assert np.linalg.norm(pose(new, new.length)[:3] - goal[:3]) < 1e-6
     s_old = np.linspace(0, old.length, 400)
