@@ -193,7 +193,7 @@ class Replanner:
             return None
         # the shared part: samples of the current path from the command to the join pose
         n = max(2, math.ceil((join - s) / 0.005) + 1)
-        shared = self._poses(path, np.linspace(s, join, n))
+        shared = path.poses(np.linspace(s, join, n))
         # in the half-plane of the path being replaced (both are searched only if it has none)
         half = self.geodesic.half if self.geodesic is not None else None
         geo = self._plan(shared[-1], obstacles, half)
@@ -204,7 +204,7 @@ class Replanner:
         # the goal when little is left of it (near the pour, mostly rotation)
         blend = min(st.blend, 0.5 * float(geo.arc_length[-1]))
         fading = geo.arc_length < blend
-        ahead = self._poses(path, np.minimum(join + geo.arc_length[fading], path.length))
+        ahead = path.poses(np.minimum(join + geo.arc_length[fading], path.length))
         p[fading], q[fading] = cross_fade(ahead, p[fading], q[fading],
                                           geo.arc_length[fading], blend)  # fmt: skip
         new = self._path_from(np.vstack([shared[:-1, :3], p]), np.vstack([shared[:-1, 3:], q]),
@@ -235,11 +235,6 @@ class Replanner:
         st = self.settings
         length = self.path.length if self.path is not None else s
         return min(s + max(st.min_lead, s_dot * st.lead_time), length - st.finish)
-
-    @staticmethod
-    def _poses(path: PosePath, s: np.ndarray) -> np.ndarray:
-        """(len(s), 7) poses of `path` at the scaled arc lengths s."""
-        return path.poses(s)
 
     def _path_from(
         self,
