@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from itertools import pairwise
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
@@ -31,6 +32,19 @@ RUNS = (2, 4, 8, 16)
 # a shortcut counts as no longer than the path through its points up to this factor: equal up
 # to rounding, as along a grid line, where the straight segment's samples are the path's nodes
 NO_LONGER = 1.0 + 1e-9
+# the refinement of the smoothed curve (planner.curve_refine): Levenberg-Marquardt steps, and the
+# polyline it moves: points REFINE_STEP x the interpolation grid's step apart (at least
+# REFINE_MIN_SEGMENTS segments a piece, at most REFINE_POINTS points), each segment sampled
+# REFINE_SUB times. Measured on 10 random grasp pairs: the graph geodesic 0.5-12.9% longer than
+# the spline-energy one without it (2 over 5%), within 1.9% with it (3 of them shorter); the
+# grasp demos' geodesics within 5 degrees of them on 7 of 8 before, 8 of 8 after. With 8 segments
+# at least, the shortest pair stayed 4.9% over; with samples twice as dense, one grasp geodesic
+# settled in another valley (8.3 degrees off its demo)
+REFINE_ITERATIONS = 10
+REFINE_STEP = 2.0
+REFINE_SUB = 2
+REFINE_MIN_SEGMENTS = 16
+REFINE_POINTS = 200
 
 
 class PlanningError(ValueError):
@@ -63,12 +77,17 @@ class GeodesicPlanner:
         off_manifold_m: float = 0.02,
         off_manifold_deg: float = 10.0,
         mirror: LatentGraph | None = None,
+        refine_iterations: int = REFINE_ITERATIONS,
     ) -> None:
         """mirror: a graph over the other half-plane (LatentGraph(..., half=-1)); then every
         query is searched in both and the shorter is kept (the q and -q clusters are the same
-        poses, but their decodings differ)."""
+        poses, but their decodings differ). refine_iterations: steps of the refinement of the
+        smoothed curve into a discrete geodesic (planner.curve_refine; 0: none)."""
         if samples < 2:
             raise ValueError(f"samples must be at least 2 (got {samples})")
+        if refine_iterations < 0:
+            raise ValueError(f"refine_iterations must be non-negative (got {refine_iterations})")
+        self.refine_iterations = int(refine_iterations)
         self.vae, self.graph, self.samples = vae, graph, int(samples)
         self._graphs = (graph,) if mirror is None else (graph, mirror)
         self._g = graph  # the graph the current query works on
@@ -147,7 +166,8 @@ class GeodesicPlanner:
             smoothed.append((points if k == 0 else points[1:], seg))  # each via point stays
         points = np.concatenate([p for p, _ in smoothed])
         seg = np.concatenate([s for _, s in smoothed])
-        return self._smooth(points, seg, graph_length, sign, notes)
+        vias = np.cumsum([len(p) for p, _ in smoothed])[:-1] - 1  # the via points' rows
+        return self._smooth(points, seg, graph_length, sign, notes, vias)
 
     def _codes(self, poses: list[np.ndarray]) -> np.ndarray:
         """(N, 2, d): the encoder means of each pose (x, q) and of (x, -q), in one call."""
@@ -283,8 +303,9 @@ class GeodesicPlanner:
         return out
 
     def _smooth(
-        self, points: np.ndarray, seg: np.ndarray, graph_length: float, sign: int, notes
-    ) -> Geodesic:
+        self, points: np.ndarray, seg: np.ndarray, graph_length: float, sign: int, notes,
+        vias: np.ndarray,
+    ) -> Geodesic:  # fmt: skip
         """A monotone cubic (PCHIP) through the latent points and their segments' midpoints, on
         cumulative Riemannian length, decoded; the polyline instead if the curve enters a hard
         obstacle's keep-out. (Measured on 10 random grasp pairs: a natural cubic spline through
@@ -292,6 +313,7 @@ class GeodesicPlanner:
         if len(points) == 1:
             points, seg = np.repeat(points, 2, axis=0), np.zeros(1)
         t = np.r_[0.0, np.cumsum(np.maximum(seg, 1e-12))]
+        fixed = [(t[k], points[k]) for k in (0, *vias, len(points) - 1)]  # (parameter, point)
         if len(points) > 2:  # the midpoints too, so that the curve hugs the straight segments
             mids = 0.5 * (points[:-1] + points[1:])
             points = np.vstack([np.stack([points[:-1], mids], 1).reshape(-1, points.shape[1]),
@@ -304,6 +326,13 @@ class GeodesicPlanner:
                 break
         else:
             notes = (*notes, "the smoothed path enters an obstacle's keep-out distance")
+        if self.refine_iterations and self._g.inside(latent).all():
+            pieces = [np.vstack([za, latent[(u > ta) & (u < tb)], zb])
+                      for (ta, za), (tb, zb) in pairwise(fixed)]  # fmt: skip
+            refined = self._refined(pieces)
+            d_refined = self._g.interpolate(refined)
+            if not self._g.violates_keep_out(d_refined.mu) or self._g.violates_keep_out(d.mu):
+                latent, d = refined, d_refined
         q = d.m.copy()
         flips = np.cumprod(np.r_[1.0, np.sign(np.sum(q[1:] * q[:-1], axis=1) + 1e-300)])
         q *= flips[:, None]  # a continuous sign along the path (q and -q are one orientation)
@@ -313,6 +342,28 @@ class GeodesicPlanner:
             length=float(segment_lengths(d, self._g.spheres).sum()),
             graph_length=float(graph_length), goal_sign=sign, half=self._g.half, warnings=notes,
         )  # fmt: skip
+
+    def _refined(self, pieces: list[np.ndarray]) -> np.ndarray:
+        """The latent curve given in pieces (each (k, 2), in the active graph's box, from one
+        fixed point, the start or a via point, to the next), each refined into a discrete
+        geodesic (LatentGraph.refine), joined and resampled at even Riemannian length."""
+        g = self._g
+        frac = np.arange(REFINE_SUB) / REFINE_SUB  # the polyline's samples, as the refinement's
+        dense = []
+        for piece in pieces:
+            arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(piece, axis=0), axis=1))]
+            n = int(np.clip(np.ceil(arc[-1] / (REFINE_STEP * g.field_step)),
+                            REFINE_MIN_SEGMENTS, REFINE_POINTS - 1)) + 1  # fmt: skip
+            u = np.linspace(0.0, arc[-1], n)
+            points = np.stack([np.interp(u, arc, piece[:, k]) for k in range(2)], axis=1)
+            points = g.refine(points, REFINE_SUB, self.refine_iterations)
+            run = points[:-1, None] * (1.0 - frac)[:, None] + points[1:, None] * frac[:, None]
+            dense.append(run.reshape(-1, 2))
+        dense = np.vstack([*dense, pieces[-1][-1:]])
+        step = segment_lengths(g.interpolate(dense), g.spheres)
+        cum = np.r_[0.0, np.cumsum(np.maximum(step, 1e-15))]
+        u = np.linspace(0.0, cum[-1], self.samples)
+        return np.stack([np.interp(u, cum, dense[:, k]) for k in range(2)], axis=1)
 
     # ---- input --------------------------------------------------------------------------------
 

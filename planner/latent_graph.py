@@ -31,6 +31,7 @@ from scipy.spatial import cKDTree
 
 from planner.ambient import Sphere, sphere_arrays
 from planner.curve_length import embedding_parts, pair_lengths
+from planner.curve_refine import refine_curve
 from planner.decoded_field import decode_on_field, greedy_shortcut, straight_lengths
 from planner.graph_search import landmark_distances
 from planner.numpy_vae import Decoded, NumpyVAE
@@ -112,6 +113,7 @@ class LatentGraph:
         self.interpolate(self.nodes[:1])  # and the field's kernels
         self.straight_lengths(self.nodes[:1], self.nodes[1:2])
         self.shortcut(self.nodes[:3], np.ones(2), (2,), 1.0)
+        self.refine(self.nodes[[0, 1, 2]], 1, 1)
         self.build_time_s = time.perf_counter() - t0
 
     def _build_field(self, fine: int) -> None:
@@ -250,6 +252,26 @@ class LatentGraph:
                                np.ascontiguousarray(step, dtype=float),
                                np.asarray(runs, dtype=np.int64), float(no_longer), self.spacing,
                                *self._metric_args())  # fmt: skip
+
+    @property
+    def field_step(self) -> float:
+        """The smaller latent step of the interpolation grid (LatentGraph.interpolate)."""
+        return float(np.min(1.0 / self._field_scale))
+
+    def refine(
+        self, points: np.ndarray, sub: int, iterations: int, tolerance: float = 1e-4
+    ) -> np.ndarray:
+        """planner.curve_refine.refine_curve on the latent polyline points (N, 2) in the box,
+        sampled `sub` times per segment, with the obstacles' metric; a hard obstacle's keep-out
+        (radius plus clearance, as violates_keep_out) is not entered. The refined points."""
+        centres, sq, eta = sphere_arrays(self.spheres, self.vae.position_dim)
+        reach2 = np.empty(0)
+        if self.keep_out is not None:
+            reach2 = np.array([sp.radius + self.keep_out for sp in self.spheres]) ** 2
+        z, _, _, _ = refine_curve(*self._field_args(), np.ascontiguousarray(points, dtype=float),
+                                  int(sub), self.lo, self.hi, centres, sq, eta, reach2,
+                                  int(iterations), float(tolerance))  # fmt: skip
+        return z
 
     def inside(self, z: np.ndarray) -> np.ndarray:
         """(B,) whether each latent point of z (B, 2) lies in the graph's box."""

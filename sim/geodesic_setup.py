@@ -71,6 +71,7 @@ def skill_planner(sc: Scenario, source: str) -> SkillPlanner:
             raise ConfigError(f"{source}: path.{end}: {why}")
     warm_up()
     planner = GeodesicPlanner(vae, LatentGraph(vae), samples=PATH_SAMPLES,
-                              mirror=LatentGraph(vae, half=-1))  # fmt: skip
+                              mirror=LatentGraph(vae, half=-1),
+                              refine_iterations=sc.path.refine_iterations)  # fmt: skip
     seed = skill.demos.get("ik_seed") if isinstance(skill.demos, dict) else None
     return SkillPlanner(planner, ds, start, goal, None if seed is None else np.array(seed, float))

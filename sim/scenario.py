@@ -84,6 +84,9 @@ class GeodesicPath(StrictModel):
     clearance: Annotated[float, Field(ge=0, le=0.1)] = 0.015
     replan_period: Annotated[float, Field(ge=0.001, le=1.0)] = 0.01
     obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
+    # steps of the geodesic's refinement (planner.curve_refine) in the scenario's plans and
+    # re-plans; 0: none, as by default: 10 steps doubled a pour re-plan (bench/planner.py)
+    refine_iterations: Annotated[int, Field(ge=0, le=100)] = 0
 
 
 class Replacement(StrictModel):

@@ -65,12 +65,17 @@ def test_grasp_geodesics_follow_the_demos(grasp_results):
     line_mm = 1e3 * grasp_results[:, 2]
     assert np.all(geo_mm < line_mm) and geo_mm.mean() < 0.5 * line_mm.mean()  # the baseline
     assert np.all(geo_mm <= 15.0)
-    assert np.sum(geo_deg <= 5.0) >= 7  # measured: demo 6 turns 8.8 degrees (mean) out of phase
+    # demo 6 was 9.5 degrees off before the refinement (planner.curve_refine): the node path ran
+    # 5 node spacings beside its valley; now 4.6
+    assert np.all(geo_deg <= 5.0)
 
 
 def test_pour_geodesics_follow_the_demos(pour_results):
     geo_mm, geo_deg = 1e3 * pour_results[:, 0], pour_results[:, 1]
     line_mm = 1e3 * pour_results[:, 2]
     assert geo_mm.mean() < 0.5 * line_mm.mean()  # the baseline
+    # demo 5 is 17 mm off: its own encoded curve is 15% longer than the geodesic (3.31 against
+    # 2.88), so the learned metric does not make it a geodesic; the spline-energy geodesic from
+    # the same ends is 15.9 mm off it too
     assert np.all(geo_mm <= 20.0) and np.sum(geo_mm <= 15.0) >= 14
     assert np.all(geo_deg <= 5.0)

@@ -1,9 +1,10 @@
 """The graph geodesic against the slower spline-energy geodesic (paper eq. 13) on the same end
 points: 10 random pairs of grasp demonstration poses. Issue 4 asks for the Riemannian lengths
-within 5% on all; measured 8 of 10 (both half-planes searched), the others 5.0% and 12.9%
-longer (at G = 150 and 200: 8 and 7 of 10): the valleys (h = 0.052) are narrower than the
-grid's spacing (0.046 x 0.080), and the optimised spline finds a way along them that the node
-path only approximates."""
+within 5% on all. The node path alone was within 5% on 8 (the others 5.8% and 12.9% longer, at
+G = 150 and 200 too: the valleys, h = 0.052, are narrower than the grid's spacing, 0.046 x
+0.080, and run at slants its 8 directions only approximate); the planner's refinement of the
+smoothed curve (planner.curve_refine) brings all 10 within 2%, some below the spline's length
+(its 10 control points cannot follow every bend of a valley)."""
 
 from __future__ import annotations
 
@@ -34,5 +35,5 @@ def test_graph_length_close_to_spline_energy(grasp_graph, grasp_mirror):
     ratios = np.array(ratios)
     print(f"\ngraph / spline-energy length on 10 grasp pairs: {np.round(ratios, 3)}; "
           f"within 5%: {np.sum(ratios <= 1.05)}")  # fmt: skip
-    assert np.all(ratios > 0.98)  # the optimiser starts from the graph curve and only shortens it
-    assert np.sum(ratios <= 1.05) >= 7 and ratios.max() <= 1.2
+    assert np.all(ratios > 0.9)  # the two lengths are measured alike
+    assert np.all(ratios <= 1.05)
