@@ -2,7 +2,7 @@
 
     geoskill geodesic --model MODEL.pt --start "v1,v2,..." --goal "v1,v2,..."
         [--obstacle "x,y,z,r,eta"]... [--via "v1,..."]... [--hard [--clearance 0.01]]
-        [--grid 100] [--samples 200] --out PATH.npz [--plot FIG.png]
+        [--grid 100] [--samples 200] [--refine 10] --out PATH.npz [--plot FIG.png]
 
 A pose is P + Q numbers: position (m), then the unit quaternion, w first (3 + 4 for the robot,
 2 + 3 for the toy). PATH.npz holds position (N,P), orientation (N,Q), latent (N,2), length (the
@@ -25,6 +25,7 @@ from sim.model_cli import PRETRAINED_DIR
 # a decimal number (nan and inf are read, to be refused as not finite); no `1_0`, no other digits
 NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(nan|inf|infinity)", re.I | re.A)
 MAX_SAMPLES = 100_000
+MAX_REFINE = 1000
 
 
 class ArgumentError(ValueError):
@@ -81,6 +82,13 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--grid", type=int, default=100, help="graph size G (G x G nodes)")
     p.add_argument("--samples", type=int, default=200, help="poses along the geodesic")
+    p.add_argument(
+        "--refine",
+        type=int,
+        default=None,
+        help="steps refining the smoothed graph path into a discrete geodesic (0: none; "
+        "default: the planner's, 10)",
+    )
     p.add_argument("--out", type=Path, required=True, help="path file to write (.npz)")
     p.add_argument("--plot", type=Path, default=None, help="figure to write (.png)")
     pose_options = ("--start", "--goal", "--via", "--obstacle")
@@ -97,6 +105,8 @@ def geodesic_main(argv: list[str] | None = None) -> int:
             raise ArgumentError(f"--grid: must be between 10 and 1000 (got {args.grid})")
         if not (args.clearance >= 0 and math.isfinite(args.clearance)):
             raise ArgumentError(f"--clearance: must be non-negative (got {args.clearance})")
+        if args.refine is not None and not 0 <= args.refine <= MAX_REFINE:
+            raise ArgumentError(f"--refine: must be between 0 and {MAX_REFINE} (got {args.refine})")
         if not 2 <= args.samples <= MAX_SAMPLES:
             raise ArgumentError(
                 f"--samples: must be between 2 and {MAX_SAMPLES} (got {args.samples})"
@@ -115,8 +125,10 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     from planner.geodesic import GeodesicPlanner, PlanningError
     from planner.latent_graph import LatentGraph
 
+    refine = {} if args.refine is None else {"refine_iterations": args.refine}
     planner = GeodesicPlanner(vae, LatentGraph(vae, size=args.grid), samples=args.samples,
-                              mirror=LatentGraph(vae, size=args.grid, half=-1))  # fmt: skip
+                              mirror=LatentGraph(vae, size=args.grid, half=-1),
+                              **refine)  # fmt: skip
     planner.set_obstacles(spheres, hard=args.hard, clearance=args.clearance)
     try:
         geo = planner.plan(start, goal, via)

@@ -24,7 +24,8 @@ def poses() -> tuple[str, str]:
 def test_writes_the_path_and_the_figure(poses, tmp_path, capsys):
     out, fig = tmp_path / "path.npz", tmp_path / "fig.png"
     argv = ["--model", MODEL, "--start", poses[0], "--goal", poses[1], "--samples", "50",
-            "--obstacle", "0.4,0.1,0.3,0.05,20", "--out", str(out), "--plot", str(fig)]  # fmt: skip
+            "--refine", "5", "--obstacle", "0.4,0.1,0.3,0.05,20", "--out", str(out),
+            "--plot", str(fig)]  # fmt: skip
     assert geodesic_main(argv) == 0
     with np.load(out) as f:
         assert f["position"].shape == (50, 3) and f["orientation"].shape == (50, 4)
@@ -47,6 +48,7 @@ def test_writes_the_path_and_the_figure(poses, tmp_path, capsys):
         ({"--obstacle": "0.4,0.1,0.3"}, "--obstacle: needs 5 values"),
         ({"--out": "path.txt"}, "--out"),
         ({"--grid": "3"}, "--grid"),
+        ({"--refine": "-1"}, "--refine: must be between 0"),
         ({"--clearance": "-0.01"}, "--clearance"),
         ({"--model": "missing.pt"}, "missing.pt"),
     ],
