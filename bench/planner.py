@@ -143,7 +143,7 @@ def main() -> None:
         "unrefined_replan_ms_p99": float(np.percentile(ms_unrefined, 99)),
     }
     print(f"planner, pour model, 100 x 100 graph built in {build_s:.2f} s; one core")
-    print(f"  replan (1-4 obstacles, re-weight, search, smooth, decode 200): p50 "
+    print(f"  replan (1-4 obstacles, re-weight, search, smooth, refine, decode 200): p50 "
           f"{out['replan_ms_p50']:.2f} ms  p99 {out['replan_ms_p99']:.2f} ms  max "
           f"{out['replan_ms_max']:.2f} ms   (goal p99 <= 1 ms)")  # fmt: skip
     print(

@@ -38,10 +38,11 @@ def _catmull_rom_slope(t, out):
 @njit(cache=True)
 def _decode_with_jacobian(field, m, lo, scale, P, Q, z0, z1, f, jac, w):
     """f (C,): the decoder outputs (mu, sigma, m, s) interpolated at latent (z0, z1), and jac
-    (C, 2) their derivatives in latent coordinates; w: (4, 4) scratch. The point must lie in
-    the box (grid coordinates in [0, m - 1])."""
+    (C, 2) their derivatives in latent coordinates; w: (4, 4) scratch. A point off the box is
+    clamped into it (grid coordinates in [0, m - 1]), as decode_on_field does."""
     C = field.shape[1]
     u0, u1 = (z0 - lo[0]) * scale[0], (z1 - lo[1]) * scale[1]
+    u0, u1 = min(max(u0, 0.0), m - 1.0), min(max(u1, 0.0), m - 1.0)
     i, j = min(int(u0), m - 2), min(int(u1), m - 2)
     wi, wj, di, dj = w[0], w[1], w[2], w[3]
     _catmull_rom(u0 - i, wi)
@@ -257,6 +258,11 @@ def refine_curve(field, m, lo, scale, P, Q, z, sub, box_lo, box_hi, centres, sq,
     for _ in range(iterations):
         _normal_equations(F, J, N, sub, P, centres, sq, eta, diag, off, grad)
         _solve_step(diag, off, grad, lam, step)
+        if not np.all(np.isfinite(step)):  # a singular block: damp harder
+            lam *= 8.0
+            if lam > 1e6:
+                break
+            continue
         for i in range(1, N - 1):
             for d in range(2):
                 trial[i, d] = min(max(cur[i, d] + step[i, d], box_lo[d]), box_hi[d])
