@@ -3,9 +3,10 @@
     python bench/planner.py [--replans 1000] [--baseline-replans 20] [--json FILE]
 
 One replan = move 1 to 4 obstacles (spheres circling through the demonstrations), re-weight the
-cached graph, search, smooth, refine and decode 200 poses; timed on one half-plane's graph and,
-as further figures, with the mirror graph searched too (GeodesicPlanner's `mirror`) and without
-the refinement of the smoothed curve (planner.curve_refine). The baseline,
+cached graph, search, smooth and decode 200 poses, as the scenarios' re-plans do; timed on one
+half-plane's graph and, as further figures, with the mirror graph searched too (GeodesicPlanner's
+`mirror`) and with the refinement of the smoothed curve (planner.curve_refine) that queries do
+by default. The baseline,
 measured in the same run, is the published reference code's approach: a networkx graph with the
 same weights, deep-copied per query, re-weighted edge by edge, and networkx Dijkstra; it shares
 our smoothing and decoding.
@@ -87,9 +88,11 @@ def main() -> None:
     t0 = time.perf_counter()
     graph = LatentGraph(vae, size=100)
     build_s = time.perf_counter() - t0
-    planner = GeodesicPlanner(vae, graph, samples=200)
-    unrefined = GeodesicPlanner(vae, graph, samples=200, refine_iterations=0)
-    both = GeodesicPlanner(vae, graph, samples=200, mirror=LatentGraph(vae, size=100, half=-1))
+    # the replan as the scenarios' re-plans do it: without the refinement of the curve
+    planner = GeodesicPlanner(vae, graph, samples=200, refine_iterations=0)
+    refined = GeodesicPlanner(vae, graph, samples=200)  # the queries' default: refined
+    both = GeodesicPlanner(vae, graph, samples=200, mirror=LatentGraph(vae, size=100, half=-1),
+                           refine_iterations=0)  # fmt: skip
     warm_up()
     rows = ds.demo_slices()
     rng = np.random.default_rng(0)
@@ -114,7 +117,7 @@ def main() -> None:
         return times
 
     times = replan_times(planner)
-    ms_unrefined = 1e3 * replan_times(unrefined)  # without the curve's refinement
+    ms_refined = 1e3 * replan_times(refined)  # with the curve's refinement
     ms_both = 1e3 * replan_times(both)  # both half-planes searched (the CLI's default)
 
     base = networkx_graph(graph)
@@ -139,11 +142,11 @@ def main() -> None:
         "speedup": b50 / float(np.percentile(ms, 50)),
         "both_halves_replan_ms_p50": float(np.percentile(ms_both, 50)),
         "both_halves_replan_ms_p99": float(np.percentile(ms_both, 99)),
-        "unrefined_replan_ms_p50": float(np.percentile(ms_unrefined, 50)),
-        "unrefined_replan_ms_p99": float(np.percentile(ms_unrefined, 99)),
+        "refined_replan_ms_p50": float(np.percentile(ms_refined, 50)),
+        "refined_replan_ms_p99": float(np.percentile(ms_refined, 99)),
     }
     print(f"planner, pour model, 100 x 100 graph built in {build_s:.2f} s; one core")
-    print(f"  replan (1-4 obstacles, re-weight, search, smooth, refine, decode 200): p50 "
+    print(f"  replan (1-4 obstacles, re-weight, search, smooth, decode 200): p50 "
           f"{out['replan_ms_p50']:.2f} ms  p99 {out['replan_ms_p99']:.2f} ms  max "
           f"{out['replan_ms_max']:.2f} ms   (goal p99 <= 1 ms)")  # fmt: skip
     print(
@@ -151,8 +154,8 @@ def main() -> None:
         f"{out['both_halves_replan_ms_p50']:.2f} ms  p99 {out['both_halves_replan_ms_p99']:.2f} ms"
     )
     print(
-        f"  the same without the curve's refinement (planner.curve_refine): p50 "
-        f"{out['unrefined_replan_ms_p50']:.2f} ms  p99 {out['unrefined_replan_ms_p99']:.2f} ms"
+        f"  the same with the curve's refinement (planner.curve_refine, 10 steps): p50 "
+        f"{out['refined_replan_ms_p50']:.2f} ms  p99 {out['refined_replan_ms_p99']:.2f} ms"
     )
     print(f"  baseline (networkx, deep copy per query, {args.baseline_replans} replans): p50 "
           f"{b50:.1f} ms; speed-up {out['speedup']:.0f}x   (goal >= 100x)")  # fmt: skip
