@@ -5,8 +5,10 @@ code along straight segments to the 3 x 3 nodes around it and leaves it the same
 of the goal's two codes (one per sign of its quaternion), so one search keeps the shorter
 geodesic. The node path is then shortcut (runs of nodes replaced by a straight latent segment
 where that is no longer, which removes the grid's zig-zag) and smoothed by a monotone cubic
-through the remaining points, parametrised by cumulative Riemannian length, sampled and decoded
-into positions and unit quaternions (w first). Decoded, at run time, means interpolated on the
+through the remaining points, parametrised by cumulative Riemannian length, sampled, refined
+into a discrete geodesic with its ends and via points fixed (planner.curve_refine; unless
+refine_iterations is 0) and decoded into positions and unit quaternions (w first). Decoded, at
+run time, means interpolated on the
 graph's decoded field (LatentGraph.interpolate: within 0.1 mm and 0.01 degrees of the model's
 decoder, 30-40 times faster), and decoded by the model only where a point lies outside the
 graph's box. Run time uses numpy, scipy and compiled code only.
@@ -309,7 +311,9 @@ class GeodesicPlanner:
         """A monotone cubic (PCHIP) through the latent points and their segments' midpoints, on
         cumulative Riemannian length, decoded; the polyline instead if the curve enters a hard
         obstacle's keep-out. (Measured on 10 random grasp pairs: a natural cubic spline through
-        the node path was within 5% of the spline-energy length on 5, this on 9.)"""
+        the node path was within 5% of the spline-energy length on 5, this on 9.) Then, where
+        the curve lies in the graph's box, refined (_refined) between the fixed points `vias`
+        (rows of `points`), unless that enters a keep-out the curve kept."""
         if len(points) == 1:
             points, seg = np.repeat(points, 2, axis=0), np.zeros(1)
         t = np.r_[0.0, np.cumsum(np.maximum(seg, 1e-12))]
