@@ -408,12 +408,7 @@ class PosePath:
         `piece` selects the spline piece (default: the one holding s); outside its s range the
         piece's end polynomial is extrapolated, which the timing uses if it overshoots a stop.
         """
-        if piece is None:
-            piece = self.piece_of(s)
-        lo, hi = self._piece_iv[piece]
-        i = bisect_right(self._brk, s, lo, hi) - 1
-        if i < lo:
-            i = lo
+        i = self._interval(s, piece)
         x = s - self._brk[i]
         x2 = x * x
         B = np.array(
@@ -451,11 +446,17 @@ class PosePath:
     def tangent(self, s: float) -> Array:
         """dX/ds (7,) at s of the spline's 7 numbers (position, un-normalised quaternion), in the
         piece holding s: what `from_samples(start_tangent=...)` takes to continue this path."""
-        piece = self.piece_of(s)
-        lo, hi = self._piece_iv[piece]
-        i = max(bisect_right(self._brk, s, lo, hi) - 1, lo)
+        i = self._interval(s)
         x = s - self._brk[i]
         return np.array((3.0 * x * x, 2.0 * x, 1.0, 0.0)) @ self._coef[i]
+
+    def _interval(self, s: float, piece: int | None = None) -> int:
+        """The polynomial interval of `piece` (default: the one holding s) that holds s, or
+        the piece's first or last one beyond its ends."""
+        if piece is None:
+            piece = self.piece_of(s)
+        lo, hi = self._piece_iv[piece]
+        return max(bisect_right(self._brk, s, lo, hi) - 1, lo)
 
     def poses(self, s: ArrayLike) -> Array:
         """(len(s), 7) poses [p, q] at the scaled arc lengths s, at once: `evaluate(s)[:2]` of each

@@ -227,12 +227,13 @@ class LatentGraph:
         return (self._field, self._fine_size, self.lo, self._field_scale, self.vae.position_dim,
                 self.vae.orientation_dim)  # fmt: skip
 
-    def _metric_args(self) -> tuple:
-        """(centres, -1 / (2 r^2), eta, squared keep-out radii or none) of the obstacles."""
+    def _metric_args(self, factor: float = CUT_FACTOR) -> tuple:
+        """(centres, -1 / (2 r^2), eta, squared keep-out radii or none) of the obstacles; the
+        keep-out reaches radius + factor x clearance."""
         centres, sq, eta = sphere_arrays(self.spheres, self.vae.position_dim)
         reach2 = np.empty(0)
         if self.keep_out is not None:
-            reach2 = np.array([sp.radius + CUT_FACTOR * self.keep_out for sp in self.spheres]) ** 2
+            reach2 = np.array([sp.radius + factor * self.keep_out for sp in self.spheres]) ** 2
         return centres, sq, eta, reach2
 
     def straight_lengths(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -264,12 +265,8 @@ class LatentGraph:
         """planner.curve_refine.refine_curve on the latent polyline points (N, 2) in the box,
         sampled `sub` times per segment, with the obstacles' metric; a hard obstacle's keep-out
         (radius plus clearance, as violates_keep_out) is not entered. The refined points."""
-        centres, sq, eta = sphere_arrays(self.spheres, self.vae.position_dim)
-        reach2 = np.empty(0)
-        if self.keep_out is not None:
-            reach2 = np.array([sp.radius + self.keep_out for sp in self.spheres]) ** 2
         z, _, _, _ = refine_curve(*self._field_args(), np.ascontiguousarray(points, dtype=float),
-                                  int(sub), self.lo, self.hi, centres, sq, eta, reach2,
+                                  int(sub), self.lo, self.hi, *self._metric_args(1.0),
                                   int(iterations), float(tolerance))  # fmt: skip
         return z
 
