@@ -21,13 +21,13 @@ from dataclasses import dataclass, field
 from itertools import pairwise
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from planner.ambient import Sphere
 from planner.curve_length import pair_lengths, segment_lengths
 from planner.graph_search import astar
 from planner.latent_graph import CUT_FACTOR, LatentGraph, check_obstacles
 from planner.numpy_vae import Decoded, NumpyVAE
+from planner.pchip import pchip
 
 # the shortcut's candidate runs, in nodes (planner.geodesic.GeodesicPlanner._shortcut)
 RUNS = (2, 4, 8, 16)
@@ -426,9 +426,9 @@ def greedy_shortcut(
 
 
 def _interpolations(t: np.ndarray, points: np.ndarray, u: np.ndarray):
-    """Latent curves through `points` at parameters t, sampled at u: a monotone cubic (PCHIP:
-    C1, and between two points it stays in their box, so it does not overshoot out of a valley
-    as a natural cubic spline through a zig-zag does), then the polyline."""
+    """Latent curves through `points` at parameters t, sampled at u: a monotone cubic (PCHIP,
+    planner.pchip: C1, and between two points it stays in their box, so it does not overshoot
+    out of a valley as a natural cubic spline through a zig-zag does), then the polyline."""
     if len(points) > 2:
-        yield PchipInterpolator(t, points)(u)
+        yield pchip(t, points, u)
     yield np.stack([np.interp(u, t, points[:, k]) for k in range(points.shape[1])], axis=1)
