@@ -27,7 +27,6 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from planner.ambient import Sphere, sphere_arrays
 from planner.curve_length import embedding_parts, pair_lengths
@@ -35,7 +34,7 @@ from planner.curve_refine import refine_curve
 from planner.decoded_field import decode_on_field, greedy_shortcut, straight_lengths
 from planner.graph_search import landmark_distances
 from planner.numpy_vae import Decoded, NumpyVAE
-from planner.reweight import reweight_edges
+from planner.reweight import hard_cut, reweight_edges
 
 OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))  # each undirected 8-neighbour edge once
 # hard mode cuts at radius + CUT_FACTOR x clearance: the decoded curve between two kept nodes
@@ -99,11 +98,14 @@ class LatentGraph:
         # sqrt(pos + ori), by the kernel the queries use: loaded (or compiled) now, not then
         self.base_weights = pair_lengths(d.take(a), d.take(b))
         self._build_csr()
-        self._node_tree = cKDTree(d.mu)
-        self._mid_tree = cKDTree(self.midpoints)  # the hard mode's cut
+        self._node_t = np.ascontiguousarray(d.mu.T)  # (P, n), for the hard mode's cut
+        self._node_scratch = (np.empty(len(self.nodes), dtype=bool), np.empty(len(self.nodes)))
+        self._mid_cut = np.zeros(len(self.edges), dtype=bool)  # midpoints in the cut's reach
         self._changed = np.zeros(len(self.edges), dtype=bool)  # weight differs from the base one
         self._mid_t = np.ascontiguousarray(self.midpoints.T)  # (P, E), for planner.reweight
-        self._scratch = (np.empty((0, len(self.edges))), np.empty((0, len(self.edges)), dtype=bool))
+        E = len(self.edges)  # planner.reweight's scratch: (K, E) rows per obstacle, (E,) sums
+        self._scratch = (np.empty((0, E)), np.empty((0, E), dtype=bool), np.empty(E),
+                         np.empty(E, dtype=bool))  # fmt: skip
         self._cut: np.ndarray | None = None  # edges cut by the hard mode (weight inf)
         self.spheres: tuple[Sphere, ...] = ()
         self.keep_out: float | None = None  # hard mode: the clearance kept beyond each radius
@@ -165,20 +167,18 @@ class LatentGraph:
             self._cut = None
         if len(spheres) > len(self._scratch[0]):  # kept: fresh (K, E) arrays cost page faults
             self._scratch = (np.empty((len(spheres), len(self.edges))),
-                             np.empty((len(spheres), len(self.edges)), dtype=bool))  # fmt: skip
+                             np.empty((len(spheres), len(self.edges)), dtype=bool),
+                             *self._scratch[2:])  # fmt: skip
+        cut2 = np.array([(sp.radius + CUT_FACTOR * clearance) ** 2 if hard else -1.0
+                         for sp in spheres])  # fmt: skip
         written = reweight_edges(
             self._mid_t, self.pos_part, self.ori_part, self.base_weights, self.slots,
             self.weights, centres, scale, eta, reach2, self._changed, self._scratch,
+            cut2, self._mid_cut,
         )  # fmt: skip
         if hard and spheres:
-            inside = np.zeros(len(self.nodes), dtype=bool)
-            mid_inside = np.zeros(len(self.edges), dtype=bool)
-            for sp in spheres:
-                reach = sp.radius + CUT_FACTOR * clearance
-                inside[self._node_tree.query_ball_point(sp.centre, reach)] = True
-                mid_inside[self._mid_tree.query_ball_point(sp.centre, reach)] = True
-            ends = self._edge_ends  # two gathers: 10x faster than inside[edges].any(axis=1)
-            cut = np.flatnonzero(inside.take(ends[0]) | inside.take(ends[1]) | mid_inside)
+            cut = hard_cut(self._node_t, *self._edge_ends, centres, cut2, self._mid_cut,
+                           *self._node_scratch)  # fmt: skip
             self.weights[self.slots[cut]] = np.inf
             self._cut = cut
             written += len(cut)
@@ -189,7 +189,7 @@ class LatentGraph:
     def own_pages(self) -> None:
         """Write every page of the arrays that re-weighting writes, unchanged: in a forked
         process the copy-on-write faults then come now, not during the first re-plans."""
-        for a in (self.weights, self._changed, *self._scratch):
+        for a in (self.weights, self._changed, self._mid_cut, *self._scratch, *self._node_scratch):
             a[...] = a
 
     def inside_keep_out(self, positions: np.ndarray, factor: float = 1.0) -> np.ndarray:

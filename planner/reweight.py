@@ -6,7 +6,10 @@ obstacle-free weight every edge that an earlier call had changed and this one do
 on the pour graph (39,402 edges, 4 obstacles, ~38,000 edges in range): a KD-tree query plus
 numpy set operations took 12 ms a call; one compiled pass, a scalar exp per edge and obstacle,
 1.2 ms; now a pass that vectorises takes the squared distances (one coordinate row at a time),
-numpy's vectorised exp the exponentials, and a second pass writes the weights: 0.6 ms.
+numpy's vectorised exp the exponentials, and a second pass writes the weights: 0.6 ms. With
+the obstacles' rows taken out of the inner loops and the factors summed in a vectorising loop
+before the pass that writes: 2 obstacles on this (slower) VM, 1.0 ms against 1.9 ms (same
+run). The hard mode's cut (hard_cut) takes the midpoints' distances from the same pass.
 """
 
 from __future__ import annotations
@@ -16,24 +19,29 @@ from numba import njit
 
 
 def reweight_edges(
-    mid_t, pos, ori, base, slots, weights, centres, scale, eta, reach2, changed, scratch
-) -> int:
+    mid_t, pos, ori, base, slots, weights, centres, scale, eta, reach2, changed, scratch,
+    cut2, mid_cut,
+) -> int:  # fmt: skip
     """Update `weights` (CSR entries, via `slots` (E, 2)) in place for the obstacles (centres
     (K, P), scale = -1 / (2 r^2) of each radius r, eta, squared influence radii reach2);
     mid_t (P, E) the edge midpoints by coordinate; `changed` (E,) bool marks the edges whose
-    weight differs from `base`, read and updated; scratch: (float (K', E), bool (K', E)),
-    K' >= K, worked in. Returns the number of edges written."""
+    weight differs from `base`, read and updated; scratch: (float (K', E), bool (K', E),
+    float (E,), bool (E,)), K' >= K, worked in. On the way, mid_cut (E,) bool is set where a
+    midpoint lies within sqrt(cut2[k]) of centre k (the hard mode's cut, hard_cut; cut2 < 0:
+    nowhere). Returns the number of edges written."""
     exponent, near = scratch[0][: len(eta)], scratch[1][: len(eta)]
-    _exponents(mid_t, centres, scale, reach2, exponent, near)
+    _exponents(mid_t, centres, scale, reach2, exponent, near, cut2, mid_cut)
     np.exp(exponent, out=exponent)
-    return _write(exponent, near, eta, pos, ori, base, slots, weights, changed)
+    return _write(exponent, near, eta, pos, ori, base, slots, weights, changed, *scratch[2:])
 
 
 @njit(cache=True)
-def _exponents(mid_t, centres, scale, reach2, out, near):
+def _exponents(mid_t, centres, scale, reach2, out, near, cut2, mid_cut):
     """near[k, e]: edge e's midpoint within obstacle k's influence radius; out[k, e] its
-    -d^2 / (2 r_k^2) there, 0 elsewhere (values exp takes on its fast path). Loops that
-    vectorise: over the edges innermost, one coordinate at a time."""
+    -d^2 / (2 r_k^2) there, 0 elsewhere (values exp takes on its fast path); mid_cut[e]: the
+    midpoint within sqrt(cut2[k]) of some centre k. Loops that vectorise: over the edges
+    innermost, one coordinate at a time, on rows taken out of the loop."""
+    mid_cut[:] = False
     for k in range(centres.shape[0]):
         d2 = out[k]
         d2[:] = 0.0
@@ -41,24 +49,30 @@ def _exponents(mid_t, centres, scale, reach2, out, near):
             row, c = mid_t[i], centres[k, i]
             for e in range(len(d2)):
                 d2[e] += (row[e] - c) * (row[e] - c)
+        near_k, r2, c2, sc = near[k], reach2[k], cut2[k], scale[k]
         for e in range(len(d2)):
-            near[k, e] = d2[e] < reach2[k]
-            d2[e] = d2[e] * scale[k] if near[k, e] else 0.0
+            x = d2[e]
+            mid_cut[e] |= x <= c2
+            near_k[e] = x < r2
+            d2[e] = x * sc if near_k[e] else 0.0
 
 
 @njit(cache=True)
-def _write(factor, near, eta, pos, ori, base, slots, weights, changed):
-    """The weights from exp(exponents) `factor` (K, E) where `near`; see reweight_edges."""
+def _write(factor, near, eta, pos, ori, base, slots, weights, changed, a, close):
+    """The weights from exp(exponents) `factor` (K, E) where `near`; see reweight_edges. a and
+    close (E,) are worked in: the ambient factors summed obstacle by obstacle, in vectorising
+    loops, then one pass writes the edges that change."""
+    a[:] = 1.0
+    close[:] = False
+    for k in range(factor.shape[0]):
+        f_k, near_k, eta_k = factor[k], near[k], eta[k]
+        for e in range(len(a)):
+            a[e] += eta_k * f_k[e] if near_k[e] else 0.0
+            close[e] |= near_k[e]
     n_written = 0
-    for e in range(factor.shape[1]):
-        a = 1.0
-        close = False
-        for k in range(factor.shape[0]):
-            if near[k, e]:
-                close = True
-                a += eta[k] * factor[k, e]
-        if close:
-            w = np.sqrt(a * pos[e] + ori[e])
+    for e in range(len(a)):
+        if close[e]:
+            w = np.sqrt(a[e] * pos[e] + ori[e])
             changed[e] = True
         elif changed[e]:
             w = base[e]
@@ -69,3 +83,29 @@ def _write(factor, near, eta, pos, ori, base, slots, weights, changed):
         weights[slots[e, 1]] = w
         n_written += 1
     return n_written
+
+
+@njit(cache=True)
+def hard_cut(node_t, ends_a, ends_b, centres, cut2, mid_cut, inside, d2):
+    """The edges the hard mode cuts, ascending: those with an end node (positions node_t
+    (P, n) by coordinate) within sqrt(cut2[k]) of centre k (centres (K, P)) or with mid_cut set
+    (reweight_edges sets it for the midpoints); ends_a, ends_b (E,) the edges' end nodes;
+    inside (n,) bool and d2 (n,) float worked in. Measured on the pour graph with 2 spheres,
+    with reweight_edges's part: 0.3 ms, against 1.4 ms for two KD-tree ball queries per sphere
+    and numpy's gathers."""
+    inside[:] = False
+    for k in range(centres.shape[0]):  # vectorising loops, as _exponents
+        d2[:] = 0.0
+        for j in range(node_t.shape[0]):
+            row, c = node_t[j], centres[k, j]
+            for i in range(len(d2)):
+                d2[i] += (row[i] - c) * (row[i] - c)
+        for i in range(len(d2)):
+            inside[i] |= d2[i] <= cut2[k]
+    cut = np.empty(len(mid_cut), dtype=np.int64)
+    count = 0
+    for e in range(len(mid_cut)):
+        if mid_cut[e] or inside[ends_a[e]] or inside[ends_b[e]]:
+            cut[count] = e
+            count += 1
+    return cut[:count]

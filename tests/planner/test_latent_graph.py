@@ -160,14 +160,22 @@ def test_obstacles_reweight_only_nearby_edges_and_removal_restores(pour_graph):
 
 
 @pytest.mark.parametrize("clearance", [0.0, 0.01])
-def test_hard_mode_cuts_the_nodes_inside(pour_graph, clearance):
+@pytest.mark.parametrize("count", [1, 2])
+def test_hard_mode_cuts_the_nodes_inside(pour_graph, clearance, count):
+    """Every edge with an end node or its midpoint within a sphere's radius plus CUT_FACTOR x
+    the clearance is cut, no other; spheres of different radii each with their own reach."""
     g = pour_graph
     k = g.nearest_node(g.vae.centres[0])
-    sphere = Sphere(tuple(g.decoded.mu[k]), 0.03, 10.0)
-    g.set_obstacles([sphere], hard=True, clearance=clearance)
-    reach = sphere.radius + CUT_FACTOR * clearance
-    inside = np.linalg.norm(g.decoded.mu - np.asarray(sphere.centre), axis=1) <= reach
-    mid_inside = np.linalg.norm(g.midpoints - np.asarray(sphere.centre), axis=1) <= reach
+    spheres = [Sphere(tuple(g.decoded.mu[k]), 0.03, 10.0),
+               Sphere(tuple(g.decoded.mu[g.nearest_node(g.vae.centres[-1])]), 0.05, 10.0)]
+    spheres = spheres[:count]
+    g.set_obstacles(spheres, hard=True, clearance=clearance)
+    inside = np.zeros(len(g.nodes), dtype=bool)
+    mid_inside = np.zeros(len(g.edges), dtype=bool)
+    for sphere in spheres:
+        reach = sphere.radius + CUT_FACTOR * clearance
+        inside |= np.linalg.norm(g.decoded.mu - np.asarray(sphere.centre), axis=1) <= reach
+        mid_inside |= np.linalg.norm(g.midpoints - np.asarray(sphere.centre), axis=1) <= reach
     touching = np.isin(g.edges, np.flatnonzero(inside)).any(axis=1) | mid_inside
     assert g.violates_keep_out(g.decoded.mu[k][None])  # the centre is kept out of
     assert inside[k] and np.all(np.isinf(g.weights[g.slots[touching]]))
@@ -175,5 +183,8 @@ def test_hard_mode_cuts_the_nodes_inside(pour_graph, clearance):
     other = int(np.flatnonzero(~inside)[0])
     path, _ = node_to_nodes(g, other, [k])
     assert len(path) == 0  # the node inside cannot be reached
+    g.set_obstacles(spheres)  # the same spheres soft: nothing cut, the metric's weights
+    a = ambient_factor(g.midpoints, spheres)
+    assert np.allclose(g.weights[g.slots[:, 0]], np.sqrt(a * g.pos_part + g.ori_part), rtol=1e-8)
     g.set_obstacles([])
     assert np.all(np.isfinite(g.weights))
