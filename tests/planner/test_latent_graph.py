@@ -166,8 +166,10 @@ def test_hard_mode_cuts_the_nodes_inside(pour_graph, clearance, count):
     the clearance is cut, no other; spheres of different radii each with their own reach."""
     g = pour_graph
     k = g.nearest_node(g.vae.centres[0])
-    spheres = [Sphere(tuple(g.decoded.mu[k]), 0.03, 10.0),
-               Sphere(tuple(g.decoded.mu[g.nearest_node(g.vae.centres[-1])]), 0.05, 10.0)]
+    spheres = [
+        Sphere(tuple(g.decoded.mu[k]), 0.03, 10.0),
+        Sphere(tuple(g.decoded.mu[g.nearest_node(g.vae.centres[-1])]), 0.05, 10.0),
+    ]
     spheres = spheres[:count]
     g.set_obstacles(spheres, hard=True, clearance=clearance)
     inside = np.zeros(len(g.nodes), dtype=bool)
