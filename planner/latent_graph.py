@@ -111,7 +111,10 @@ class LatentGraph:
         self.keep_out: float | None = None  # hard mode: the clearance kept beyond each radius
         # obstacles only lengthen edges: obstacle-free distances bound the search from below
         self.landmarks = landmark_distances(self.indptr, self.indices, self.weights, LANDMARKS)
-        self.set_obstacles(())  # loads (or compiles) the re-weighting kernel now
+        # load (or compile) the re-weighting and cutting kernels now; clearing restores the
+        # obstacle-free weights bit for bit
+        self.set_obstacles((Sphere(tuple(d.mu[0]), 1e-6, 1.0),), hard=True)
+        self.set_obstacles(())
         self.interpolate(self.nodes[:1])  # and the field's kernels
         self.straight_lengths(self.nodes[:1], self.nodes[1:2])
         self.shortcut(self.nodes[:3], np.ones(2), (2,), 1.0)
