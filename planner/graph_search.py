@@ -179,6 +179,33 @@ def _distances(indptr, indices, weights, source):
     return dist
 
 
+@njit(cache=True)
+def component_labels(indptr, indices, weights):
+    """(n,) int64: the connected component of each node over the edges of finite weight
+    (labels 0, 1, ... in order of each component's smallest node); one breadth-first pass."""
+    n = len(indptr) - 1
+    label = np.full(n, -1, dtype=np.int64)
+    queue = np.empty(n, dtype=np.int64)
+    count = 0
+    for root in range(n):
+        if label[root] >= 0:
+            continue
+        label[root] = count
+        head, tail = 0, 1
+        queue[0] = root
+        while head < tail:
+            u = queue[head]
+            head += 1
+            for k in range(indptr[u], indptr[u + 1]):
+                v = indices[k]
+                if label[v] < 0 and weights[k] < np.inf:
+                    label[v] = count
+                    queue[tail] = v
+                    tail += 1
+        count += 1
+    return label
+
+
 def landmark_distances(indptr, indices, weights, count: int) -> np.ndarray:
     """(n, count) shortest-path lengths from `count` landmarks to every node of a connected
     graph: each landmark the node farthest from those before it (the first: farthest from node

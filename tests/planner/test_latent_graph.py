@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import torch
-from scipy.sparse.csgraph import dijkstra
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components, dijkstra
 
 from model.metric import induced_metric
 from planner.ambient import Sphere, ambient_factor
@@ -190,3 +191,47 @@ def test_hard_mode_cuts_the_nodes_inside(pour_graph, clearance, count):
     assert np.allclose(g.weights[g.slots[:, 0]], np.sqrt(a * g.pos_part + g.ori_part), rtol=1e-8)
     g.set_obstacles([])
     assert np.all(np.isfinite(g.weights))
+
+
+def test_soft_after_hard_restores_the_metric_weights_bit_for_bit(pour_graph):
+    """The hard mode's fallback (the same spheres, soft) gives the cut edges back their
+    weights without a re-weighting: the weights of a fresh soft call, bit for bit."""
+    g = pour_graph
+    k = g.nearest_node(g.vae.centres[0])
+    spheres = [Sphere(tuple(g.decoded.mu[k]), 0.04, 20.0)]
+    g.set_obstacles(spheres)
+    soft = g.weights.copy()
+    g.set_obstacles([])
+    g.set_obstacles(spheres, hard=True, clearance=0.01)
+    assert np.isinf(g.weights).any()
+    assert g.set_obstacles(spheres) < len(g.edges) // 10  # only the cut edges written
+    assert np.array_equal(g.weights, soft) and g.keep_out is None
+    moved = [Sphere(tuple(np.asarray(spheres[0].centre) + 0.01), 0.04, 20.0)]
+    g.set_obstacles(moved, hard=True, clearance=0.01)  # other spheres: a full re-weighting
+    g.set_obstacles(moved)
+    fresh = g.weights.copy()
+    g.set_obstacles([])
+    g.set_obstacles(moved)
+    assert np.array_equal(g.weights, fresh)
+    g.set_obstacles([])
+
+
+def test_components_are_scipys_connected_components(pour_graph):
+    """The hard mode's component labels partition the nodes as scipy's connected_components
+    does on the finite edges; a sphere across the data splits the graph."""
+    g = pour_graph
+    assert g.components() is None  # no cut: one component
+    centre = np.median(g.decoded.mu, axis=0)
+    g.set_obstacles([Sphere(tuple(centre), 0.12, 20.0)], hard=True, clearance=0.01)
+    labels = g.components()
+    finite = np.isfinite(g.weights)
+    rows = np.repeat(np.arange(len(g.nodes)), np.diff(g.indptr))
+    adj = csr_matrix((np.ones(finite.sum()), (rows[finite], g.indices[finite])),
+                     shape=(len(g.nodes),) * 2)  # fmt: skip
+    count, expected = connected_components(adj, directed=False)
+    assert count > 1 and labels.max() + 1 == count
+    # the same partition: each label maps to one scipy label and back
+    pairs = np.unique(np.stack([labels, expected], 1), axis=0)
+    assert len(pairs) == count
+    g.set_obstacles([])
+    assert g.components() is None
