@@ -29,19 +29,18 @@ def pchip_slopes(t: np.ndarray, y: np.ndarray) -> np.ndarray:
     """(n, D) the PCHIP's slopes dy/dt at the points y (n, D), t (n,) strictly increasing."""
     n, dims = y.shape
     d = np.zeros((n, dims))
+    h = t[1:] - t[:-1]
     for c in range(dims):
+        m = (y[1:, c] - y[:-1, c]) / h  # the data's slopes between the points
         if n == 2:
-            d[0, c] = d[1, c] = (y[1, c] - y[0, c]) / (t[1] - t[0])
+            d[0, c] = d[1, c] = m[0]
             continue
         for k in range(1, n - 1):
-            h0, h1 = t[k] - t[k - 1], t[k + 1] - t[k]
-            m0, m1 = (y[k, c] - y[k - 1, c]) / h0, (y[k + 1, c] - y[k, c]) / h1
+            m0, m1 = m[k - 1], m[k]
             if m0 == 0.0 or m1 == 0.0 or np.sign(m0) != np.sign(m1):
                 continue  # a turning point of the data: a flat slope (no overshoot)
-            w1, w2 = 2.0 * h1 + h0, h1 + 2.0 * h0
+            w1, w2 = 2.0 * h[k] + h[k - 1], h[k] + 2.0 * h[k - 1]
             d[k, c] = (w1 + w2) / (w1 / m0 + w2 / m1)  # the weighted harmonic mean
-        h = t[1:] - t[:-1]
-        m = (y[1:, c] - y[:-1, c]) / h
         d[0, c] = _end_slope(h[0], h[1], m[0], m[1])
         d[n - 1, c] = _end_slope(h[n - 2], h[n - 3], m[n - 2], m[n - 3])
     return d

@@ -39,22 +39,30 @@ def reweight_edges(
 def _exponents(mid_t, centres, scale, reach2, out, near, cut2, mid_cut):
     """near[k, e]: edge e's midpoint within obstacle k's influence radius; out[k, e] its
     -d^2 / (2 r_k^2) there, 0 elsewhere (values exp takes on its fast path); mid_cut[e]: the
-    midpoint within sqrt(cut2[k]) of some centre k. Loops that vectorise: over the edges
-    innermost, one coordinate at a time, on rows taken out of the loop."""
+    midpoint within sqrt(cut2[k]) of some centre k. Loops that vectorise, on rows taken out of
+    the loop."""
     mid_cut[:] = False
     for k in range(centres.shape[0]):
         d2 = out[k]
-        d2[:] = 0.0
-        for i in range(mid_t.shape[0]):
-            row, c = mid_t[i], centres[k, i]
-            for e in range(len(d2)):
-                d2[e] += (row[e] - c) * (row[e] - c)
+        _squared_distances(mid_t, centres[k], d2)
         near_k, r2, c2, sc = near[k], reach2[k], cut2[k], scale[k]
         for e in range(len(d2)):
             x = d2[e]
             mid_cut[e] |= x <= c2
             near_k[e] = x < r2
             d2[e] = x * sc if near_k[e] else 0.0
+
+
+@njit(cache=True)
+def _squared_distances(points_t, centre, out):
+    """out (n,): the squared distances of the points (points_t (P, n), by coordinate) to
+    centre (P,), in a loop that vectorises: over the points innermost, one coordinate at a
+    time."""
+    out[:] = 0.0
+    for i in range(points_t.shape[0]):
+        row, c = points_t[i], centre[i]
+        for e in range(len(out)):
+            out[e] += (row[e] - c) * (row[e] - c)
 
 
 @njit(cache=True)
@@ -94,12 +102,8 @@ def hard_cut(node_t, ends_a, ends_b, centres, cut2, mid_cut, inside, d2):
     with reweight_edges's part: 0.3 ms, against 1.4 ms for two KD-tree ball queries per sphere
     and numpy's gathers."""
     inside[:] = False
-    for k in range(centres.shape[0]):  # vectorising loops, as _exponents
-        d2[:] = 0.0
-        for j in range(node_t.shape[0]):
-            row, c = node_t[j], centres[k, j]
-            for i in range(len(d2)):
-                d2[i] += (row[i] - c) * (row[i] - c)
+    for k in range(centres.shape[0]):
+        _squared_distances(node_t, centres[k], d2)
         for i in range(len(d2)):
             inside[i] |= d2[i] <= cut2[k]
     cut = np.empty(len(mid_cut), dtype=np.int64)
