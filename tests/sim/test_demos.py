@@ -480,13 +480,10 @@ def test_shipped_datasets_are_these_recordings(grasp_rec, pour_rec, tmp_path):
 
 
 @pytest.mark.slow
-def test_same_seed_same_bytes(grasp_rec, robot_cfg, tmp_path):
-    """The grasp skill recorded again, and a one-demo pour through the CLI, twice each."""
-    again = _record(load_skill("grasp"), robot_cfg)
-    save_dataset(tmp_path / "a.npz", grasp_rec.dataset)
-    save_dataset(tmp_path / "b.npz", again.dataset)
-    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
-
+def test_same_seed_same_bytes(tmp_path):
+    """A one-demo pour through the CLI, twice with one seed and once with another. (That a whole
+    skill recorded again gives the same bytes is test_shipped_datasets_are_these_recordings: this
+    session's recordings against files recorded in an earlier one.)"""
     data = _skill_data("pour")
     data["name"] = "pour_one"
     data["demos"]["groups"] = data["demos"]["groups"][2:]
