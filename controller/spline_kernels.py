@@ -97,6 +97,93 @@ def spline_grid(x, c, per_interval):
     return g, pos, quat, sp, sw, cp, cw
 
 
+@njit(cache=True)
+def cubic_spline_coefficients(x, y, start_slope, clamped):
+    """scipy's `CubicSpline(x, y, axis=0, bc_type=...).c` (4, n - 1, 7) for y (n, 7): not-a-knot
+    at both ends, or (clamped) first derivative start_slope (7,) at x[0] and not-a-knot at the
+    end; scipy's own cases for n == 2 and n == 3 included. It exists because CubicSpline costs
+    about 0.7 ms a call here, mostly input handling, and the re-planner builds PosePaths often.
+
+    Like scipy, it solves the tridiagonal system for the knot slopes by LAPACK gtsv's
+    elimination (partial pivoting: the not-a-knot rows are not diagonally dominant)."""
+    n = x.shape[0]
+    dx = x[1:] - x[:-1]
+    slope = np.empty((n - 1, 7))
+    for i in range(n - 1):
+        for k in range(7):
+            slope[i, k] = (y[i + 1, k] - y[i, k]) / dx[i]
+    # row i: lo[i] s[i - 1] + di[i] s[i] + up[i] s[i + 1] = b[i]; up2 is the pivoting fill-in
+    lo, di, up, up2 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    b = np.empty((n, 7))
+    for i in range(1, n - 1):
+        lo[i], di[i], up[i] = dx[i], 2.0 * (dx[i - 1] + dx[i]), dx[i - 1]
+        for k in range(7):
+            b[i, k] = 3.0 * (dx[i] * slope[i - 1, k] + dx[i - 1] * slope[i, k])
+    if n == 2:  # scipy: a not-a-knot end of one interval is the chord's slope
+        di[0], di[1] = 1.0, 1.0
+        for k in range(7):
+            b[0, k] = start_slope[k] if clamped else slope[0, k]
+            b[1, k] = slope[0, k]
+    elif n == 3 and not clamped:  # scipy: the parabola through the three points
+        di[0], up[0], lo[2], di[2] = 1.0, 1.0, 1.0, 1.0
+        for k in range(7):
+            b[0, k] = 2.0 * slope[0, k]
+            b[2, k] = 2.0 * slope[1, k]
+    else:
+        if clamped:
+            di[0] = 1.0
+            for k in range(7):
+                b[0, k] = start_slope[k]
+        else:
+            d = x[2] - x[0]
+            di[0], up[0] = dx[1], d
+            for k in range(7):
+                b[0, k] = ((dx[0] + 2.0 * d) * dx[1] * slope[0, k] + dx[0] ** 2 * slope[1, k]) / d
+        d = x[n - 1] - x[n - 3]
+        h1, h2 = dx[n - 2], dx[n - 3]
+        lo[n - 1], di[n - 1] = d, h2
+        for k in range(7):
+            b[n - 1, k] = (h1**2 * slope[n - 3, k] + (2.0 * d + h1) * h2 * slope[n - 2, k]) / d
+    # forward elimination, swapping rows i and i + 1 when the sub-diagonal entry is larger
+    for i in range(n - 1):
+        if abs(di[i]) >= abs(lo[i + 1]):
+            f = lo[i + 1] / di[i]
+            di[i + 1] -= f * up[i]
+            for k in range(7):
+                b[i + 1, k] -= f * b[i, k]
+        else:
+            f = di[i] / lo[i + 1]
+            di[i], lo[i + 1] = lo[i + 1], 0.0
+            t = di[i + 1]
+            di[i + 1] = up[i] - f * t
+            up[i] = t
+            up2[i] = up[i + 1]
+            up[i + 1] = -f * up2[i]
+            for k in range(7):
+                t = b[i, k]
+                b[i, k] = b[i + 1, k]
+                b[i + 1, k] = t - f * b[i + 1, k]
+    s = np.empty((n, 7))
+    for i in range(n - 1, -1, -1):
+        for k in range(7):
+            acc = b[i, k]
+            if i + 1 < n:
+                acc -= up[i] * s[i + 1, k]
+            if i + 2 < n:
+                acc -= up2[i] * s[i + 2, k]
+            s[i, k] = acc / di[i]
+    # the Hermite cubics on the slopes, as scipy's CubicHermiteSpline
+    c = np.empty((4, n - 1, 7))
+    for i in range(n - 1):
+        for k in range(7):
+            t = (s[i, k] + s[i + 1, k] - 2.0 * slope[i, k]) / dx[i]
+            c[0, i, k] = t / dx[i]
+            c[1, i, k] = (slope[i, k] - s[i, k]) / dx[i] - t
+            c[2, i, k] = s[i, k]
+            c[3, i, k] = y[i, k]
+    return c
+
+
 def warm_up() -> None:
     """Compile (or load from numba's cache) both kernels now."""
     x = np.array([0.0, 1.0])

@@ -6,10 +6,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from scipy.interpolate import CubicSpline
 
 from controller.quaternion import quat_from_rotvec, quat_multiply
-from controller.spline_kernels import spline_arc_length, spline_grid
+from controller.spline_kernels import cubic_spline_coefficients, spline_arc_length, spline_grid
+
+SIZES = [2, 3, 4, 5, 10, 100, 400]
 
 
 def vec_ab_conj(A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -70,3 +73,74 @@ def test_arc_length_is_the_quadrature_of_the_scaled_speed():
     trap = np.r_[0.0, np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(fine))]
     np.testing.assert_allclose(s, np.interp(cs.x, fine, trap), rtol=0, atol=2e-6)
     assert s[0] == 0.0 and np.all(np.diff(s) > 0)
+
+
+def random_data(rng: np.random.Generator, n: int):
+    """Increasing x (n,) with steps spread over a factor of 100, y (n, 7) and a start slope (7,)."""
+    h = rng.uniform(1e-3, 1.0) * np.exp(rng.uniform(0.0, math.log(100.0), n - 1))
+    x = rng.normal() + np.r_[0.0, np.cumsum(h)]
+    return x, rng.uniform(0.1, 10.0) * rng.normal(size=(n, 7)), rng.normal(size=7)
+
+
+def scipy_bc(clamped: bool, d: np.ndarray):
+    return ((1, d), "not-a-knot") if clamped else "not-a-knot"
+
+
+def in_y_units(c: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """Coefficient c[p, i] times h_i^(3 - p): its share of the value over interval i."""
+    return c * h[None, :, None] ** np.arange(3, -1, -1)[:, None, None]
+
+
+@pytest.mark.parametrize("clamped", [False, True])
+@pytest.mark.parametrize("n", SIZES)
+def test_coefficients_match_scipy(n, clamped):
+    rng = np.random.default_rng(n + 1000 * clamped)
+    for _ in range(5):
+        x, y, d = random_data(rng, n)
+        want = CubicSpline(x, y, axis=0, bc_type=scipy_bc(clamped, d)).c
+        got = cubic_spline_coefficients(x, y, d, clamped)
+        assert got.shape == want.shape == (4, n - 1, 7)
+        h = np.diff(x)
+        np.testing.assert_allclose(in_y_units(got, h), in_y_units(want, h), rtol=1e-10,
+                                   atol=1e-11 * np.abs(y).max())  # fmt: skip
+
+
+def test_start_slope_is_ignored_unless_clamped():
+    x, y, d = random_data(np.random.default_rng(1), 10)
+    a = cubic_spline_coefficients(x, y, d, False)
+    np.testing.assert_array_equal(a, cubic_spline_coefficients(x, y, np.zeros(7), False))
+
+
+@pytest.mark.parametrize("clamped", [False, True])
+@pytest.mark.parametrize("n", SIZES)
+def test_spline_interpolates_and_meets_its_conditions(n, clamped):
+    """Without scipy: through the data, C2 at the inner knots, slope d at x[0] when clamped,
+    and not-a-knot (no jump in the third derivative) at x[1] / x[-2]."""
+    x, y, d = random_data(np.random.default_rng(n + 7), n)
+    c = cubic_spline_coefficients(x, y, d, clamped)
+    h = np.diff(x)
+    atol = 1e-12 * np.abs(y).max()
+    # value and first two derivatives, times h^k, at the start and at the end of each interval
+    t = in_y_units(c, h)
+    start = np.stack([t[3], t[2], 2.0 * t[1]])
+    end = np.stack(
+        [t[0] + t[1] + t[2] + t[3], 3.0 * t[0] + 2.0 * t[1] + t[2], 6.0 * t[0] + 2.0 * t[1]]
+    )
+    np.testing.assert_array_equal(start[0], y[:-1])
+    np.testing.assert_allclose(end[0], y[1:], rtol=1e-10, atol=atol)
+    # C2 at the inner knots: derivative k times h^k of the shorter of the two intervals
+    k = np.arange(3)[:, None, None]
+    hmin = np.minimum(h[:-1], h[1:])[None, :, None]
+    left, right = end[:, :-1] * (hmin / h[:-1, None]) ** k, start[:, 1:] * (hmin / h[1:, None]) ** k
+    np.testing.assert_allclose(left, right, rtol=1e-9, atol=atol)
+    if clamped:  # not bit for bit: the elimination may swap the first two rows (so may scipy's)
+        np.testing.assert_allclose(c[2, 0], d, rtol=1e-12, atol=1e-14)
+    # not-a-knot: the third derivative's jump at x[-2] (and x[1]), on the shorter interval's scale
+    if n >= 3:
+        hm = min(h[-1], h[-2]) ** 3
+        np.testing.assert_allclose(c[0, -1] * hm, c[0, -2] * hm, rtol=1e-9, atol=atol)
+    if n >= 3 and not clamped:
+        hm = min(h[0], h[1]) ** 3
+        np.testing.assert_allclose(c[0, 0] * hm, c[0, 1] * hm, rtol=1e-9, atol=atol)
+    if n == 2 and not clamped:  # scipy's convention: the chord
+        np.testing.assert_allclose(t[:2, 0], 0.0, atol=atol)
