@@ -14,7 +14,6 @@ from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
 
 from controller.quaternion import (
     quat_angle,
@@ -25,7 +24,7 @@ from controller.quaternion import (
     quat_to_rotvec,
 )
 from controller.robot_config import TimingLimits
-from controller.spline_kernels import spline_arc_length, spline_grid
+from controller.spline_kernels import cubic_spline_coefficients, spline_arc_length, spline_grid
 
 Array = NDArray[np.float64]
 Pose = tuple[Array, Array, Array, Array, Array, Array]
@@ -79,14 +78,25 @@ def _drop_duplicates(p: Array, q: Array, rho: float) -> tuple[Array, Array]:
     return p, q
 
 
-def _ends(start_tangent: ArrayLike | None) -> str | tuple:
-    """CubicSpline's bc_type: not-a-knot, or the first derivative clamped at the start."""
+_FREE_START = np.zeros(7)
+
+
+def _fit(s: Array, X: Array, start_tangent: ArrayLike | None) -> tuple[Array, Array]:
+    """(s, coefficients (4, n - 1, 7), highest power first) of the C2 cubic spline through X
+    (n, 7) over s: not-a-knot at both ends, or dX/ds clamped to `start_tangent` at the start.
+    scipy's CubicSpline(s, X, axis=0, bc_type=...), the same coefficients to the last bit for
+    n >= 4 (tests/controller/test_spline_kernels.py), compiled: 15 us against 0.7-0.8 ms a
+    re-planned path's spline, where scipy's time is its input handling."""
+    if len(s) < 2 or X.shape != (len(s), 7):
+        raise ValueError(f"a spline piece needs s (n,) and X (n, 7), n >= 2; got {X.shape}")
+    if not np.all(s[1:] > s[:-1]):
+        raise ValueError("s must be strictly increasing")
     if start_tangent is None:
-        return "not-a-knot"
+        return s, cubic_spline_coefficients(s, X, _FREE_START, False)
     d = np.asarray(start_tangent, dtype=float)
     if d.shape != (7,) or not np.all(np.isfinite(d)):
         raise ValueError(f"start_tangent must be 7 finite numbers, got shape {d.shape}")
-    return ((1, d), "not-a-knot")
+    return s, cubic_spline_coefficients(s, X, d, True)
 
 
 # ----------------------------------------------------------------------------- timing
@@ -161,14 +171,14 @@ class PosePath:
             raise ValueError("normal_share must be in (0, 1)")
         self._lim = limits
         self._rho = limits.max_linear_velocity / limits.max_angular_velocity
-        self._splines: list[CubicSpline] = []
+        self._splines: list[tuple[Array, Array]] = []  # (knots, coefficients) per piece
         starts, stops = [], []
         for s, X in pieces:
             s = np.asarray(s, dtype=float)
             X = np.asarray(X, dtype=float)
             if starts and abs(s[0] - stops[-1]) > 1e-9:
                 raise ValueError("pieces must be contiguous in s")
-            self._splines.append(CubicSpline(s, X, axis=0, bc_type=_ends(start_tangent)))
+            self._splines.append(_fit(s, X, start_tangent))
             start_tangent = None
             starts.append(float(s[0]))
             stops.append(float(s[-1]))
@@ -265,8 +275,7 @@ class PosePath:
         X = np.concatenate([p, q], axis=1)
         s = np.concatenate([[0.0], np.cumsum(_scaled_steps(p, q, rho))])
         for _ in range(refine):  # re-parametrise on the spline's own arc length
-            cs = CubicSpline(s, X, axis=0, bc_type=_ends(start_tangent))
-            s = spline_arc_length(cs.x, cs.c, _GAUSS_X, _GAUSS_W, rho)
+            s = spline_arc_length(*_fit(s, X, start_tangent), _GAUSS_X, _GAUSS_W, rho)
         return cls([(s, X)], limits, normal_share, start_tangent)
 
     # ------------------------------------------------------------------ construction helpers
@@ -274,10 +283,10 @@ class PosePath:
         brk: list[float] = []
         coef: list[Array] = []
         piece_iv: list[tuple[int, int]] = []
-        for cs in self._splines:
+        for x, c in self._splines:
             lo = len(brk)
-            brk.extend(cs.x[:-1].tolist())
-            coef.append(np.transpose(cs.c, (1, 0, 2)))  # (intervals, 4, 7), highest power first
+            brk.extend(x[:-1].tolist())
+            coef.append(np.transpose(c, (1, 0, 2)))  # (intervals, 4, 7), highest power first
             piece_iv.append((lo, len(brk)))
         self._brk = brk
         self._coef = np.ascontiguousarray(np.concatenate(coef, axis=0))
@@ -290,8 +299,8 @@ class PosePath:
         max_dp, max_ws = 1.0, 1.0 / self._rho
         an_lin = share * lim.max_linear_acceleration
         an_ang = share * lim.max_angular_acceleration
-        for k, cs in enumerate(self._splines):
-            g, p, q, sp, sw, cp, cw = spline_grid(cs.x, cs.c, _GRID_PER_INTERVAL)
+        for k, (x, c) in enumerate(self._splines):
+            g, p, q, sp, sw, cp, cw = spline_grid(x, c, _GRID_PER_INTERVAL)
             max_dp, max_ws = max(max_dp, sp.max()), max(max_ws, sw.max())
             with np.errstate(divide="ignore"):
                 cap = np.minimum.reduce(

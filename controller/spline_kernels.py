@@ -1,7 +1,8 @@
 """Compiled (numba) arithmetic of a PosePath's construction: a 7-component cubic spline over the
-scaled arc length s (position, quaternion components, scipy's piecewise-polynomial layout) and
-its kinematics. Building a re-planned path is otherwise dozens of small numpy operations per
-spline (measured here: 6.8 ms of a 73-sample path against 0.7 ms for scipy's spline solve).
+scaled arc length s (position, quaternion components, scipy's piecewise-polynomial layout), its
+coefficients and its kinematics. Building a re-planned path is otherwise dozens of small numpy
+operations per spline (measured here: 6.8 ms of a 73-sample path), and scipy's CubicSpline took
+0.7-0.8 ms a call more, mostly its input handling.
 
 The kinematics are those of `PosePath.evaluate`, at s_dot = 1: with Q the un-normalised
 quaternion part, omega_s = 2 vec(Q' conj(Q)) / |Q|^2 and
@@ -185,8 +186,10 @@ def cubic_spline_coefficients(x, y, start_slope, clamped):
 
 
 def warm_up() -> None:
-    """Compile (or load from numba's cache) both kernels now."""
+    """Compile (or load from numba's cache) the kernels now."""
     x = np.array([0.0, 1.0])
+    cubic_spline_coefficients(x, np.zeros((2, 7)), np.zeros(7), False)
+    cubic_spline_coefficients(x, np.zeros((2, 7)), np.zeros(7), True)
     c = np.zeros((4, 1, 7))
     c[3, 0, 3] = 1.0
     spline_arc_length(x, c, np.zeros(1), np.ones(1), 1.0)

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, Slerp
 
 from controller.pose_path import PosePath
@@ -220,6 +221,22 @@ def test_from_samples_reproduces_samples() -> None:
         assert abs(np.hypot(p[0] - 0.5, p[1]) - 0.15) < 1e-6
     assert np.allclose(path.end_pose[:3], pos[-1], atol=1e-12)
     assert np.allclose(path.start_pose[:3], pos[0], atol=1e-12)
+
+
+@pytest.mark.parametrize("tangent", [False, True])
+def test_spline_is_scipys_cubic_spline(tangent: bool) -> None:
+    """The compiled spline (controller.spline_kernels) is scipy's CubicSpline to the last bit,
+    with the start tangent clamped (a re-plan) or not-a-knot ends; s must increase strictly."""
+    pos, quats = arc(n=40)
+    d = np.random.default_rng(3).normal(size=7) if tangent else None
+    path = PosePath.from_samples(pos, quats, LIM, refine=1, start_tangent=d)
+    (s, c) = path._splines[0]
+    X = np.hstack([pos, quat_make_continuous(quats / np.linalg.norm(quats, axis=1)[:, None])])
+    ref = CubicSpline(s, X, axis=0, bc_type="not-a-knot" if d is None else ((1, d), "not-a-knot"))
+    assert np.array_equal(c, ref.c)
+    assert np.array_equal(path._coef, np.transpose(ref.c, (1, 0, 2)))
+    with pytest.raises(ValueError, match="strictly increasing"):
+        PosePath([(np.r_[0.0, 1.0, 1.0, 2.0], X[:4])], LIM)
 
 
 def test_from_samples_accepts_sign_flips() -> None:
