@@ -16,7 +16,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from controller.quaternion import (
-    quat_angle,
     quat_conjugate,
     quat_make_continuous,
     quat_multiply,
@@ -24,7 +23,14 @@ from controller.quaternion import (
     quat_to_rotvec,
 )
 from controller.robot_config import TimingLimits
-from controller.spline_kernels import cubic_spline_coefficients, spline_arc_length, spline_grid
+from controller.spline_kernels import (
+    cubic_spline_coefficients,
+    spline_arc_length,
+    spline_grid,
+    spline_poses,
+    step_parts,
+    window_min,
+)
 
 Array = NDArray[np.float64]
 Pose = tuple[Array, Array, Array, Array, Array, Array]
@@ -33,6 +39,7 @@ UNIT_TOLERANCE = 1e-3  # |norm - 1| above this is an error, below it the row is 
 _MIN_STEP = 1e-9  # scaled length under which consecutive poses count as duplicates
 _GRID_PER_INTERVAL = 4  # cap/projection grid points per spline interval
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)
+_ZERO_NORM = 1e-12  # |q_i| |q_i+1| at or under this: no angle (controller.quaternion's)
 _NEAR_D2 = 1e-6  # (1 mm)^2: a projection from a guess this close to the path is accepted
 
 
@@ -64,18 +71,24 @@ def _validate_quats(q: ArrayLike, name: str) -> Array:
 
 
 def _scaled_steps(p: Array, q: Array, rho: float) -> Array:
-    """Scaled chord lengths between consecutive poses (q sign-continuous)."""
-    dp = np.linalg.norm(np.diff(p, axis=0), axis=1)
-    dth = np.asarray(quat_angle(q[:-1], q[1:]), dtype=float)
+    """Scaled chord lengths sqrt(|dp|^2 + (rho dtheta)^2) between consecutive poses (q
+    sign-continuous; dtheta as quat_angle's, bit for bit, NaN for a zero quaternion)."""
+    dp, vec, w = step_parts(p, q, _ZERO_NORM)
+    dth = np.where(vec >= 0.0, 2.0 * np.arctan2(vec, w), np.nan)
     return np.sqrt(dp**2 + (rho * dth) ** 2)
 
 
-def _drop_duplicates(p: Array, q: Array, rho: float) -> tuple[Array, Array]:
-    keep = np.concatenate([[True], _scaled_steps(p, q, rho) > _MIN_STEP])
+def _drop_duplicates(p: Array, q: Array, rho: float) -> tuple[Array, Array, Array]:
+    """The poses without those that repeat the one before, and the scaled steps between them."""
+    steps = _scaled_steps(p, q, rho)
+    moved = steps > _MIN_STEP
+    if np.all(moved):
+        return p, q, steps
+    keep = np.concatenate([[True], moved])
     p, q = p[keep], q[keep]
     if len(p) < 2:
         raise ValueError("the path has zero length (all poses coincide)")
-    return p, q
+    return p, q, _scaled_steps(p, q, rho)
 
 
 _FREE_START = np.zeros(7)
@@ -110,24 +123,6 @@ def _braking_distance(v: float, a0: float, a_max: float, jerk: float) -> float:
     else:
         d2 = v_peak * math.sqrt(v_peak / jerk)
     return d1 + d2
-
-
-def _window_min(a: Array, end: NDArray[np.int64]) -> Array:
-    """min(a[i : end[i] + 1]) for every i (end[i] >= i), by a sparse table of minima over
-    windows of 2^j entries: two lookups a query, no Python loop over the grid."""
-    n = len(a)
-    table = [a]
-    while 2 ** len(table) <= n:
-        prev, h = table[-1], 2 ** (len(table) - 1)
-        table.append(np.minimum(prev[:-h], prev[h:]))
-    i = np.arange(n)
-    j = np.floor(np.log2(end - i + 1)).astype(int)
-    out = np.empty(n)
-    for level in np.unique(j):
-        rows = np.flatnonzero(j == level)
-        t = table[level]
-        out[rows] = np.minimum(t[rows], t[end[rows] - 2**level + 1])
-    return out
 
 
 class PosePath:
@@ -214,7 +209,7 @@ class PosePath:
         p = _validate_positions(poses[:, :3], "poses")
         q = quat_make_continuous(_validate_quats(poses[:, 3:], "poses"))
         rho = limits.max_linear_velocity / limits.max_angular_velocity
-        p, q = _drop_duplicates(p, q, rho)
+        p, q, _ = _drop_duplicates(p, q, rho)
         rot = quat_to_rotvec(quat_multiply(q[1:], quat_conjugate(q[:-1])))  # world frame
         seg = np.concatenate([np.diff(p, axis=0), rho * rot], axis=1)  # scaled displacement
         seg_len = np.linalg.norm(seg, axis=1)
@@ -271,9 +266,9 @@ class PosePath:
             raise ValueError("a path needs at least 2 poses")
         q = quat_make_continuous(q)
         rho = limits.max_linear_velocity / limits.max_angular_velocity
-        p, q = _drop_duplicates(p, q, rho)
+        p, q, steps = _drop_duplicates(p, q, rho)
         X = np.concatenate([p, q], axis=1)
-        s = np.concatenate([[0.0], np.cumsum(_scaled_steps(p, q, rho))])
+        s = np.concatenate([[0.0], np.cumsum(steps)])
         for _ in range(refine):  # re-parametrise on the spline's own arc length
             s = spline_arc_length(*_fit(s, X, start_tangent), _GAUSS_X, _GAUSS_W, rho)
         return cls([(s, X)], limits, normal_share, start_tangent)
@@ -330,7 +325,7 @@ class PosePath:
         for g, cap in zip(grids, caps, strict=True):
             nxt = np.concatenate([g[1:], g[-1:]])
             end = np.searchsorted(g, nxt + self._lookahead, side="left")
-            win.append(_window_min(cap, np.minimum(end, len(g) - 1)))
+            win.append(window_min(cap, np.minimum(end, len(g) - 1)))
         self._grid_s = np.concatenate(grids)
         self._grid_s_list = self._grid_s.tolist()
         self._grid_cap = np.concatenate(caps)
@@ -471,15 +466,8 @@ class PosePath:
         """(len(s), 7) poses [p, q] at the scaled arc lengths s, at once: `evaluate(s)[:2]` of each
         (in the piece holding it; past the ends, the end polynomials extrapolated)."""
         s = np.asarray(s, dtype=float).ravel()
-        piece = np.minimum(np.searchsorted(self._stops, s, side="right"), len(self._stops) - 1)
-        iv = np.asarray(self._piece_iv)[piece]
-        brk = np.asarray(self._brk)
-        i = np.clip(np.searchsorted(brk, s, side="right") - 1, iv[:, 0], iv[:, 1] - 1)
-        x = (s - brk[i])[:, None]
-        c = self._coef[i]  # (n, 4, 7), highest power first
-        X = ((c[:, 0] * x + c[:, 1]) * x + c[:, 2]) * x + c[:, 3]
-        X[:, 3:] /= np.linalg.norm(X[:, 3:], axis=1, keepdims=True)
-        return X
+        stops, iv = np.asarray(self._stops), np.asarray(self._piece_iv, dtype=np.int64)
+        return spline_poses(s, stops, np.asarray(self._brk), iv, self._coef)
 
     def project(self, position: ArrayLike, quat: ArrayLike, near: float | None = None) -> float:
         """The s whose pose is nearest (in the scaled metric) to the given pose. `near`: a guess

@@ -11,6 +11,8 @@ omega_s' = 2 vec(Q'' conj(Q)) / |Q|^2 - 2 (Q . Q') / |Q|^2 omega_s.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -185,12 +187,82 @@ def cubic_spline_coefficients(x, y, start_slope, clamped):
     return c
 
 
+@njit(cache=True)
+def step_parts(p, q, small):
+    """Per step between consecutive poses p (n, 3), q (n, 4): |dp|, and the two arguments of
+    quat_angle's arctan2 for the rotation between them (|vec|, |w| of conj(q_i) q_i+1), with
+    -1 for |vec| where |q_i| |q_i+1| <= small (quat_angle's NaN). In numpy's order of
+    operations, so the results are bit for bit numpy's (numpy's own arctan2 differs from libm's
+    in the last bit, so that is left to it: PosePath._scaled_steps)."""
+    n = p.shape[0] - 1
+    dp, vec, w = np.empty(n), np.empty(n), np.empty(n)
+    for i in range(n):
+        dx, dy, dz = p[i + 1, 0] - p[i, 0], p[i + 1, 1] - p[i, 1], p[i + 1, 2] - p[i, 2]
+        dp[i] = math.sqrt(dx * dx + dy * dy + dz * dz)
+        aw, ax, ay, az = q[i, 0], -q[i, 1], -q[i, 2], -q[i, 3]  # conj(q_i)
+        bw, bx, by, bz = q[i + 1, 0], q[i + 1, 1], q[i + 1, 2], q[i + 1, 3]
+        x = aw * bx + ax * bw + ay * bz - az * by
+        y = aw * by - ax * bz + ay * bw + az * bx
+        z = aw * bz + ax * by - ay * bx + az * bw
+        w[i] = abs(aw * bw - ax * bx - ay * by - az * bz)
+        vec[i] = math.sqrt(x * x + y * y + z * z)
+        na = math.sqrt(aw * aw + ax * ax + ay * ay + az * az)
+        nb = math.sqrt(bw * bw + bx * bx + by * by + bz * bz)
+        if not na * nb > small:
+            vec[i] = -1.0
+    return dp, vec, w
+
+
+@njit(cache=True, error_model="numpy")  # a zero quaternion gives NaN, as in numpy
+def spline_poses(s, stops, brk, piece_iv, coef):
+    """PosePath.poses: rows [p, q / |q|] (len(s), 7) of the spline at the scaled arc lengths s,
+    each in the piece holding it (pieces end at `stops`, own the intervals piece_iv (k, 2) of
+    the breaks `brk`; past the ends the end polynomials extrapolate). coef (m, 4, 7), highest
+    power first. numpy's Horner sums and norm, in its order: the same values to the last bit."""
+    n, last = s.shape[0], stops.shape[0] - 1
+    out = np.empty((n, 7))
+    for k in range(n):
+        sk = s[k]
+        piece = min(np.searchsorted(stops, sk, side="right"), last)
+        i = np.searchsorted(brk, sk, side="right") - 1
+        i = min(max(i, piece_iv[piece, 0]), piece_iv[piece, 1] - 1)
+        x = sk - brk[i]
+        for d in range(7):
+            c0, c1, c2, c3 = coef[i, 0, d], coef[i, 1, d], coef[i, 2, d], coef[i, 3, d]
+            out[k, d] = ((c0 * x + c1) * x + c2) * x + c3
+        qw, qx, qy, qz = out[k, 3], out[k, 4], out[k, 5], out[k, 6]
+        norm = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+        for d in range(3, 7):
+            out[k, d] /= norm
+    return out
+
+
+@njit(cache=True)
+def window_min(a, end):
+    """min(a[i : end[i] + 1]) for every i (end[i] >= i), NaN winning as in np.minimum: the
+    speed cap over the braking look-ahead from each grid point. A plain double loop, since the
+    windows are tens of points (a sparse table in numpy took 0.4 ms a re-planned path)."""
+    n = a.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        m = a[i]
+        for j in range(i + 1, end[i] + 1):
+            v = a[j]
+            if v < m or v != v:
+                m = v
+        out[i] = m
+    return out
+
+
 def warm_up() -> None:
     """Compile (or load from numba's cache) the kernels now."""
     x = np.array([0.0, 1.0])
     cubic_spline_coefficients(x, np.zeros((2, 7)), np.zeros(7), False)
     cubic_spline_coefficients(x, np.zeros((2, 7)), np.zeros(7), True)
+    window_min(np.zeros(2), np.array([1, 1]))
+    step_parts(np.zeros((2, 3)), np.array([[1.0, 0, 0, 0], [1.0, 0, 0, 0]]), 1e-12)
     c = np.zeros((4, 1, 7))
     c[3, 0, 3] = 1.0
     spline_arc_length(x, c, np.zeros(1), np.ones(1), 1.0)
     spline_grid(x, c, 2)
+    spline_poses(np.zeros(1), np.ones(1), np.zeros(1), np.array([[0, 1]]), c.transpose(1, 0, 2))

@@ -308,6 +308,8 @@ def test_pickled_path_is_the_same_path() -> None:
             assert back.speed_cap(s) == path.speed_cap(s)
             p, q, *_ = path.evaluate(s)
             assert back.project(p, q) == path.project(p, q)
+        s = np.linspace(-0.01, path.length + 0.01, 101)  # (its arrays are read-only)
+        assert np.array_equal(back.poses(s), path.poses(s))
 
 
 def test_project_off_path_finds_nearest_point() -> None:
@@ -402,12 +404,22 @@ def test_path_is_immutable() -> None:
         cap[0] = 0.0
 
 
-def test_window_min_is_the_minimum_over_each_window() -> None:
-    from controller.pose_path import _window_min
+def test_scaled_steps_are_the_numpy_formula_bit_for_bit() -> None:
+    """The compiled steps (controller.spline_kernels.step_parts) are sqrt(|dp|^2 +
+    (rho quat_angle)^2) to the last bit, NaN where a quaternion is zero: the recorded
+    demonstrations depend on them."""
+    from controller.pose_path import _scaled_steps
 
-    rng = np.random.default_rng(0)
-    for n in (1, 2, 3, 17, 600):
-        a = rng.random(n)
-        end = np.minimum(np.arange(n) + rng.integers(0, 40, n), n - 1)
-        want = np.array([a[i : k + 1].min() for i, k in enumerate(end)])
-        assert np.array_equal(_window_min(a, end), want)
+    rng = np.random.default_rng(1)
+    for trial in range(60):
+        n = int(rng.integers(2, 200))
+        p = np.cumsum(rng.normal(scale=[1e-4, 1e-2, 1.0][trial % 3], size=(n, 3)), axis=0)
+        q = rand_quats(rng, n) if trial % 2 else quat_make_continuous(
+            quat_normalize(np.cumsum(rng.normal(scale=0.01, size=(n, 4)), axis=0) + [1, 0, 0, 0])
+        )  # fmt: skip
+        if trial % 7 == 0:
+            q[rng.integers(0, n)] = 0.0
+        rho = float(rng.uniform(0.1, 1.0))
+        dp = np.linalg.norm(np.diff(p, axis=0), axis=1)
+        want = np.sqrt(dp**2 + (rho * np.asarray(quat_angle(q[:-1], q[1:]))) ** 2)
+        assert np.array_equal(_scaled_steps(p, q, rho), want, equal_nan=True)

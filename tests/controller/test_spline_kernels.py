@@ -10,7 +10,12 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from controller.quaternion import quat_from_rotvec, quat_multiply
-from controller.spline_kernels import cubic_spline_coefficients, spline_arc_length, spline_grid
+from controller.spline_kernels import (
+    cubic_spline_coefficients,
+    spline_arc_length,
+    spline_grid,
+    window_min,
+)
 
 SIZES = [2, 3, 4, 5, 10, 100, 400]
 
@@ -144,3 +149,15 @@ def test_spline_interpolates_and_meets_its_conditions(n, clamped):
         np.testing.assert_allclose(c[0, 0] * hm, c[0, 1] * hm, rtol=1e-9, atol=atol)
     if n == 2 and not clamped:  # scipy's convention: the chord
         np.testing.assert_allclose(t[:2, 0], 0.0, atol=atol)
+
+
+def test_window_min_is_the_minimum_over_each_window() -> None:
+    rng = np.random.default_rng(0)
+    for n in (1, 2, 3, 17, 600):
+        a = rng.random(n)
+        end = np.minimum(np.arange(n) + rng.integers(0, 40, n), n - 1)
+        want = np.array([a[i : k + 1].min() for i, k in enumerate(end)])
+        assert np.array_equal(window_min(a, end), want)
+    a[[5, 300]] = np.nan  # NaN wins, as in np.minimum
+    want = np.array([a[i : k + 1].min() for i, k in enumerate(end)])
+    assert np.array_equal(window_min(a, end), want, equal_nan=True)
