@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from controller.quaternion import (
+    ZERO_NORM,
     quat_conjugate,
     quat_make_continuous,
     quat_multiply,
@@ -39,7 +40,6 @@ UNIT_TOLERANCE = 1e-3  # |norm - 1| above this is an error, below it the row is 
 _MIN_STEP = 1e-9  # scaled length under which consecutive poses count as duplicates
 _GRID_PER_INTERVAL = 4  # cap/projection grid points per spline interval
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)
-_ZERO_NORM = 1e-12  # |q_i| |q_i+1| at or under this: no angle (controller.quaternion's)
 _NEAR_D2 = 1e-6  # (1 mm)^2: a projection from a guess this close to the path is accepted
 
 
@@ -73,7 +73,7 @@ def _validate_quats(q: ArrayLike, name: str) -> Array:
 def _scaled_steps(p: Array, q: Array, rho: float) -> Array:
     """Scaled chord lengths sqrt(|dp|^2 + (rho dtheta)^2) between consecutive poses (q
     sign-continuous; dtheta as quat_angle's, bit for bit, NaN for a zero quaternion)."""
-    dp, vec, w = step_parts(p, q, _ZERO_NORM)
+    dp, vec, w = step_parts(p, q, ZERO_NORM)
     dth = np.where(vec >= 0.0, 2.0 * np.arctan2(vec, w), np.nan)
     return np.sqrt(dp**2 + (rho * dth) ** 2)
 

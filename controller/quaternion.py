@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 Array = NDArray[np.float64]
 
-_SMALL = 1e-12
+ZERO_NORM = 1e-12  # a norm at or under this is no rotation (quat_normalize, quat_angle)
 
 
 def xyzw_to_wxyz(q: ArrayLike) -> Array:
@@ -32,7 +32,7 @@ def quat_normalize(q: ArrayLike) -> Array:
     """Scale to unit norm; raises ValueError on a (near) zero quaternion."""
     q = np.asarray(q, dtype=float)
     n = np.linalg.norm(q, axis=-1, keepdims=True)
-    if np.any(n < _SMALL) or not np.all(np.isfinite(n)):
+    if np.any(n < ZERO_NORM) or not np.all(np.isfinite(n)):
         raise ValueError("cannot normalise a zero or non-finite quaternion")
     return q / n
 
@@ -125,7 +125,7 @@ def quat_angle(q0: ArrayLike, q1: ArrayLike) -> Array | float:
     d = quat_multiply(quat_conjugate(q0), q1)
     n = np.linalg.norm(q0, axis=-1) * np.linalg.norm(q1, axis=-1)
     ang = 2.0 * np.arctan2(np.linalg.norm(d[..., 1:], axis=-1), np.abs(d[..., 0]))
-    ang = np.where(n > _SMALL, ang, np.nan)
+    ang = np.where(n > ZERO_NORM, ang, np.nan)
     return float(ang) if ang.ndim == 0 else ang
 
 

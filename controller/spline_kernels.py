@@ -265,4 +265,6 @@ def warm_up() -> None:
     c[3, 0, 3] = 1.0
     spline_arc_length(x, c, np.zeros(1), np.ones(1), 1.0)
     spline_grid(x, c, 2)
-    spline_poses(np.zeros(1), np.ones(1), np.zeros(1), np.array([[0, 1]]), c.transpose(1, 0, 2))
+    coef = np.ascontiguousarray(c.transpose(1, 0, 2))
+    coef.flags.writeable = False  # as a PosePath holds it (numba types read-only arrays apart)
+    spline_poses(np.zeros(1), np.ones(1), np.zeros(1), np.array([[0, 1]]), coef)
