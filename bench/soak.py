@@ -4,7 +4,10 @@ the smallest clearance against the margin, control cycles over 1 ms per minute (
 against the last) and the resident memory of the control and the planner process (minute 1
 against the end).
 
-    python bench/soak.py [--minutes 10] [--seed 0] [--no-pin] [--json FILE]
+    python bench/soak.py [--minutes 10] [--seed 0] [--no-pin] [--json FILE] [--window FILE.npz]
+
+--window keeps the log's 4 s around the smallest clearance (q, dq, tau, obstacle positions, ...),
+enough to replay that moment from its state.
 
 Goals: zero collisions, clearance never below the margin minus 2 mm, overruns per minute not
 growing from the first minute to the last, resident memory growth under 50 MB. The run's log
@@ -56,6 +59,16 @@ def closest_moment(log: dict[str, np.ndarray], dt: float = 1e-3) -> dict[str, fl
             "fallback_times_s": (fallbacks[:20] * dt).round(3).tolist()}  # fmt: skip
 
 
+def write_window(path: Path, log: dict[str, np.ndarray], t: float, half: float = 2.0,
+                 dt: float = 1e-3) -> None:  # fmt: skip
+    """The per-step log arrays from t - half to t + half, to replay the closest moment."""
+    i, k = round(t / dt), round(half / dt)
+    n = len(log["clearance"])
+    cut = slice(max(0, i - k), min(n, i + k))
+    arrays = {key: v[cut] for key, v in log.items() if isinstance(v, np.ndarray) and len(v) == n}
+    np.savez_compressed(path, obstacle_radius=log["obstacle_radius"], **arrays)
+
+
 def memory_growth(rss: np.ndarray) -> dict[str, float]:
     """Resident MiB of each process at the end of minute 1 and at the end, and the growth."""
     rss = rss[np.isfinite(rss[:, 0])]
@@ -76,9 +89,11 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--no-pin", action="store_true")
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--window", type=Path, help="write the 4 s around the closest moment (.npz)")
     a = ap.parse_args()
     sc = load_scenario(str(SCENARIO)).model_copy(update={"duration": 60.0 * a.minutes})
-    res = run_scenario(sc, load_robot_config(), a.seed, progress=True, realtime=True,
+    cfg = load_robot_config()
+    res = run_scenario(sc, cfg, a.seed, progress=True, realtime=True,
                        pin=not a.no_pin)  # fmt: skip
     s, log = res.summary, res.log
     minutes = per_minute(log["cycle_us"], log["clearance"])
@@ -93,6 +108,9 @@ def main() -> None:
           f"{s['control']['qp_fallbacks']} {s['control']['qp_fallback_reasons']}, of them "
           f"relaxed {s['control']['qp_relaxed']}, braked "
           f"{s['control']['qp_fallbacks'] - s['control']['qp_relaxed']}")  # fmt: skip
+    print(f"  table contacts {s['table_contacts']} (goal 0); smallest height of a link above the "
+          f"table {1e3 * s['min_table_clearance_m']:.1f} mm (the barrier keeps "
+          f"{1e3 * cfg.qp.table_margin:.0f})")  # fmt: skip
     print(f"  smallest clearance at {closest['time_s']:.3f} s; in the 0.5 s before it the longest "
           f"cycle took {closest['cycle_us_max_before'] / 1e3:.1f} ms and "
           f"{closest['fallbacks_before']} steps fell back ({closest['braked_before']} of them to "
@@ -116,9 +134,13 @@ def main() -> None:
           f"{p['replan_ms_p99']:.1f} ms, late {p['late_plans']}, failed {p['failed']}, "
           f"{p['rate_hz_while_moving']:.0f} answers/s while obstacles move; largest gap "
           f"{s['control']['max_gap_ms']:.1f} ms")  # fmt: skip
+    if a.window:
+        write_window(a.window, log, closest["time_s"])
     if a.json:
         out = {"minutes": a.minutes, "seed": a.seed, "legs": p["legs"] + 1,
                "collisions": s["collisions"], "min_clearance_m": s["min_clearance_m"],
+               "table_contacts": s["table_contacts"],
+               "min_table_clearance_m": s["min_table_clearance_m"],
                "safety_margin_m": s["safety_margin_m"], "limit_violations": s["limit_violations"],
                "qp_fallbacks": s["control"]["qp_fallbacks"], "per_minute": minutes,
                "overruns_first_minute": first, "overruns_last_minute": last, **mem,

@@ -41,6 +41,8 @@ qp:
   barrier_k1: 40.0                 # d'' + k1 d' + k2 (d - d_safe) >= 0
   barrier_k2: 400.0
   barrier_buffer: 0.003            # m: the barrier holds margin + buffer
+  table_height: 0.0                # m: world z of the table top the base stands on (null: none)
+  table_margin: 0.01               # m: the links keep this far above it (the same barrier)
   joint_limit_margin: 0.05         # rad kept from the URDF limits
   joint_limit_k1: 40.0
   joint_limit_k2: 400.0

@@ -103,3 +103,50 @@ class ObstacleDistance:
             obs.acceleration[pairs.obstacle], pairs.distance, ctx.safety_margin, self.k1, self.k2,
         )  # fmt: skip
         return G, lower, np.full(len(lower), INF)
+
+
+class TableClearance:
+    """The same second-order barrier against the table top the robot stands on, a plane the
+    QP's obstacle rows do not see: d = min(a_z, b_z) - r - z_table for each capsule that a joint
+    can lower (link0 and link1 cannot), n = +z, the nearest point the lower end of the capsule's
+    axis, the plane still. Without it an obstacle pressing on a link from above pushes it into the
+    table, and the arm, pinned there, is overrun (bench/soak.py at 583 s before this).
+    Call `update` after `LinkDistances.place`.
+    """
+
+    def __init__(self, qp: QPConfig, distances: LinkDistances, height: float) -> None:
+        self.k1, self.k2 = qp.barrier_k1, qp.barrier_k2
+        self.margin, self.influence, self.height = qp.table_margin, qp.influence_distance, height
+        self.distances = distances
+        self.capsules = np.flatnonzero(distances.joint_count >= 2)
+        self.ncols = distances.joint_count[self.capsules]
+        self.radius = distances.radius[self.capsules]
+        k = len(self.capsules)
+        self.normal = np.tile([0.0, 0.0, 1.0], (k, 1))
+        self.still = np.zeros((k, 3))  # the table's velocity and acceleration
+        self.distance = np.full(k, np.inf)
+        self.point = np.zeros((k, 3))
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.capsules)
+
+    def update(self) -> float:
+        """Each capsule's distance to the table for the placed configuration; the smallest."""
+        a = self.distances.a_world[self.capsules]
+        b = self.distances.b_world[self.capsules]
+        self.point = np.where((a[:, 2] <= b[:, 2])[:, None], a, b)
+        self.distance = self.point[:, 2] - self.radius - self.height
+        return float(self.distance.min())
+
+    def rows(self, ctx: StepContext) -> Rows:
+        near = np.flatnonzero(self.distance < self.influence)
+        dyn = ctx.dyn
+        if len(near) == 0:
+            return np.zeros((0, dyn.model.nv)), np.zeros(0), np.zeros(0)
+        G, lower = distance_rows(
+            dyn.J_world, dyn.dJ_world, dyn.dq, self.ncols[near], self.point[near],
+            self.normal[near], self.still[near], self.still[near], self.distance[near],
+            self.margin, self.k1, self.k2,
+        )  # fmt: skip
+        return G, lower, np.full(len(lower), INF)

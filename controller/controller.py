@@ -18,6 +18,7 @@ from controller.constraints import (
     JointVelocityLimit,
     ObstacleDistance,
     StepContext,
+    TableClearance,
     TorqueLimit,
 )
 from controller.dynamics import RobotDynamics
@@ -52,6 +53,7 @@ class StepInfo:
     part_us: dict[str, float] = field(default_factory=dict)
     obstacle_active: bool = False  # the QP's obstacle-distance constraint held the arm back
     relaxed: bool = False  # a fallback step that sent the relaxed QP's torque (else it braked)
+    table_clearance: float = np.inf  # m: the capsules' smallest distance to the table top
 
 
 @dataclass
@@ -91,7 +93,12 @@ class CartesianController:
         ]
         if distance_constraints:
             constraints.append(ObstacleDistance(cfg.qp, self.distances))
-        self.qp = SafetyQP(panda.model.nv, 7 + cfg.qp.max_distance_rows, cfg.qp, constraints)
+        self.table: TableClearance | None = None
+        if cfg.qp.table_height is not None:
+            self.table = TableClearance(cfg.qp, self.distances, cfg.qp.table_height)
+            constraints.append(self.table)
+        rows = 7 + cfg.qp.max_distance_rows + (0 if self.table is None else self.table.n_rows)
+        self.qp = SafetyQP(panda.model.nv, rows, cfg.qp, constraints)
         self.barrier_margin = safety_margin + cfg.qp.barrier_buffer
         self.tau_prev: np.ndarray | None = None
         self.counters = ControllerCounters()
@@ -139,6 +146,7 @@ class CartesianController:
             self.cfg.qp.max_distance_rows,
             self.cfg.qp.max_pairs_per_obstacle,
         )
+        table_clearance = np.inf if self.table is None else self.table.update()
         t4 = time.perf_counter()
         window = self.torque_limit.bounds(self.tau_prev)
         fallback = active = relaxed = False
@@ -173,6 +181,7 @@ class CartesianController:
         }
         info = self._info(tau.copy(), cmd, pairs.min_distance, len(pairs.distance), fallback, parts)
         info.obstacle_active, info.relaxed = active, relaxed
+        info.table_clearance = table_clearance
         return info
 
     def _info(

@@ -4,11 +4,12 @@ When the safety QP (controller.safety_qp) has no solution within its budget, its
 all hold this step: an obstacle closing faster than the 1 Nm-per-step torque window lets the arm
 retreat, or a state already past a barrier. Braking alone ignores the obstacles. This problem
 keeps the torque window hard (the real arm's limit) and relaxes every barrier row, the
-obstacle-distance rows and the joint position and velocity bounds, by one common slack s >= 0:
+obstacle-distance and table rows and the joint position and velocity bounds, by one common slack
+s >= 0:
 
     minimise 1/2 (ddq - ddq_imp)^T H (ddq - ddq_imp) + 1/2 rho s^2
     subject to  torque rows:           l_t <= M ddq <= u_t          (hard)
-                obstacle rows:         G ddq + s >= l_d
+                obstacle, table rows:  G ddq + s >= l_d
                 joint bounds:          l_box - s <= ddq <= u_box + s
 
 so the torque sent violates the barriers by as little as the torque window allows (rho large: the
@@ -62,7 +63,7 @@ class RelaxedQP:
         soft: slice,
     ) -> tuple[bool, np.ndarray, float]:
         """(solved, ddq, slack) of the relaxed problem; H, g, C, lo, hi, l_box, u_box are the
-        strict QP's, `soft` its rows that get the slack (the obstacle-distance rows, lower
+        strict QP's, `soft` its rows that get the slack (the obstacle-distance and table rows, lower
         bounds only)."""
         nv, r = self.nv, self.n_rows
         self.H[:nv, :nv] = H

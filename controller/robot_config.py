@@ -63,6 +63,10 @@ class QPConfig(StrictModel):
     barrier_k1: Pos = 40.0  # 1/s   (d'' + k1 d' + k2 (d - d_safe) >= 0)
     barrier_k2: Pos = 400.0  # 1/s^2
     barrier_buffer: Annotated[float, Field(ge=0)] = 0.003  # m added to the safety margin
+    # world z of the table top the robot stands on (None: no table); the links keep
+    # table_margin above it (controller.constraints.TableClearance)
+    table_height: float | None = 0.0
+    table_margin: Annotated[float, Field(ge=0)] = 0.01  # m
     joint_limit_margin: Annotated[float, Field(ge=0)] = 0.05  # rad kept from the URDF limits
     joint_limit_k1: Pos = 40.0
     joint_limit_k2: Pos = 400.0

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from proxsuite import proxqp
 
-from controller.constraints import INF, ObstacleDistance, StepContext
+from controller.constraints import INF, ObstacleDistance, StepContext, TableClearance
 from controller.kernels import qp_objective
 from controller.relaxed_qp import RelaxedQP
 from controller.robot_config import QPConfig
@@ -65,6 +65,10 @@ class SafetyQP:
         self.l_box = np.full(nv, -INF)
         self.u_box = np.full(nv, INF)
         self._distance_rows = slice(0, 0)  # the obstacle-distance constraint's rows, this step
+        self._barrier_rows = slice(0, 0)  # those and the table's: the relaxed QP's soft rows
+        kinds = [isinstance(c, (ObstacleDistance, TableClearance)) for c in self.constraints]
+        if any(kinds) and not all(kinds[kinds.index(True) :]):
+            raise ValueError("safety QP: the barrier constraints must come last (one soft block)")
         self.relaxed = RelaxedQP(nv, n_rows, cfg.eps_abs, cfg.eps_primal_infeasible)
 
     def assemble(self, ctx: StepContext) -> None:
@@ -75,6 +79,7 @@ class SafetyQP:
         self.l_box[:] = -INF
         self.u_box[:] = INF
         r = 0
+        soft_start = None
         for con in self.constraints:
             G, lo, hi = con.rows(ctx)
             if G is None:
@@ -89,7 +94,10 @@ class SafetyQP:
             self.u[r : r + m] = hi
             if isinstance(con, ObstacleDistance):
                 self._distance_rows = slice(r, r + m)
+            if isinstance(con, (ObstacleDistance, TableClearance)) and soft_start is None:
+                soft_start = r
             r += m
+        self._barrier_rows = slice(r if soft_start is None else soft_start, r)
         # conflicting box bounds (a state already past a barrier): keep the one that brakes
         bad = self.l_box > self.u_box
         if np.any(bad):
@@ -161,7 +169,7 @@ class SafetyQP:
         sol = QPSolution(ok, tau, ddq, res.info.status.name, int(res.info.iter), active)
         if not ok:
             sol.relaxed, ddq, sol.slack = self.relaxed.solve(
-                H, g, self.C, self.l, self.u, self.l_box, self.u_box, rows
+                H, g, self.C, self.l, self.u, self.l_box, self.u_box, self._barrier_rows
             )
             if sol.relaxed:
                 sol.ddq, sol.tau = ddq, ctx.dyn.M @ ddq + ctx.dyn.nle

@@ -17,6 +17,7 @@ def _safe(summary: dict[str, Any]) -> bool:
     """No collision, no limit violation, no NaN: what every fault's handling must keep."""
     return (
         summary["collisions"] == 0
+        and summary["table_contacts"] == 0
         and sum(summary["limit_violations"].values()) == 0
         and not summary["non_finite"]
     )

@@ -194,6 +194,7 @@ def _run(
         "command_pose": np.zeros((n, 7)),
         "tcp_pose": np.zeros((n, 7)),
         "clearance": np.full(n, np.inf),
+        "table_clearance": np.full(n, np.inf),  # the capsules' smallest distance to the table top
         "qp_pairs": np.zeros(n, dtype=np.int16),
         "fallback": np.zeros(n, dtype=bool),
         "relaxed": np.zeros(n, dtype=bool),  # of the fallbacks: the relaxed QP's torque sent
@@ -214,6 +215,9 @@ def _run(
     replaced = sc.replace_path is None
     contacts_now: set[tuple[int, int]] = set()
     collisions = contact_steps = 0
+    table = np.array([scene.table_geom_id])
+    table_now: set[tuple[int, int]] = set()
+    table_contacts = 0
     wall0 = time.perf_counter()
     gc_was_enabled = gc.isenabled()
     gc.disable()  # a 1 kHz loop must not be paused by the collector; re-enabled below
@@ -262,6 +266,9 @@ def _run(
             collisions += len(now - contacts_now)
             contact_steps += bool(now)
             contacts_now = now
+            on_table = robot.robot_world_contacts(table)
+            table_contacts += len(on_table - table_now)
+            table_now = on_table
 
             log["time"][i] = t
             log["q"][i], log["dq"][i], log["tau"][i] = q, dq, info.tau
@@ -272,6 +279,7 @@ def _run(
             log["tcp_pose"][i, :3] = info.tcp_position
             tcp_rotation[i] = info.tcp_rotation  # to quaternions after the loop, all at once
             log["clearance"][i] = info.min_clearance
+            log["table_clearance"][i] = info.table_clearance
             log["qp_pairs"][i] = info.n_pairs
             log["fallback"][i] = info.fallback
             log["relaxed"][i] = info.relaxed
@@ -305,7 +313,9 @@ def _run(
         goal = legs[replans.legs % 2]  # the goal of the leg it was on
     pos_err = float(np.linalg.norm(ctrl.dyn.tcp_position - goal[:3]))
     ori_err = float(np.degrees(quat_angle(matrix_to_quat(ctrl.dyn.tcp_rotation), goal[3:])))
-    summary = summarise(sc, cfg, seed, log, ctrl, pos_err, ori_err, collisions, contact_steps)
+    summary = summarise(
+        sc, cfg, seed, log, ctrl, pos_err, ori_err, collisions, contact_steps, table_contacts
+    )
     summary["skill"] = sc.skill
     summary["obstacle_radius_m"] = obstacles.radius.tolist()
     if replans is not None:
@@ -392,6 +402,7 @@ def summarise(
     ori_err: float,
     collisions: int,
     contact_steps: int,
+    table_contacts: int,
 ) -> dict[str, Any]:
     """The figures of summary.json (keys as issue 2 names them)."""
     track = np.linalg.norm(log["command_pose"][:, :3] - log["tcp_pose"][:, :3], axis=1)
@@ -399,11 +410,13 @@ def summarise(
     violations = limit_violations(cfg, log)
     finite = bool(np.all(np.isfinite(log["tau"])) and np.all(np.isfinite(log["q"])))
     min_clear = float(np.min(log["clearance"])) if len(log["clearance"]) else float("inf")
+    min_table = float(np.min(log["table_clearance"], initial=np.inf))
     step_us = log["step_us"]
     success = (
         pos_err <= sc.goal_position_tolerance
         and ori_err <= sc.goal_orientation_tolerance_deg
         and collisions == 0
+        and table_contacts == 0
         and sum(violations.values()) == 0
         and finite
     )
@@ -416,6 +429,9 @@ def summarise(
         "goal_orientation_error_deg": ori_err,
         "collisions": collisions,
         "contact_steps": contact_steps,
+        # the arm's contacts with the table begun (the base standing on it excluded by MuJoCo)
+        "table_contacts": table_contacts,
+        "min_table_clearance_m": min_table if np.isfinite(min_table) else None,
         "min_clearance_m": min_clear if np.isfinite(min_clear) else None,
         "safety_margin_m": sc.safety_margin,
         "tracking_rms_m": float(np.sqrt(np.mean(track**2))),
