@@ -13,7 +13,7 @@ import numpy as np
 
 from controller.dynamics import RobotDynamics
 from controller.interface import ObstacleState
-from controller.kernels import distance_rows
+from controller.kernels import distance_rows, table_distances, table_rows
 from controller.link_distances import DistancePairs, LinkDistances
 from controller.robot_config import QPConfig, RobotConfig
 
@@ -122,10 +122,8 @@ class TableClearance:
         self.ncols = distances.joint_count[self.capsules]
         self.radius = distances.radius[self.capsules]
         k = len(self.capsules)
-        self.normal = np.tile([0.0, 0.0, 1.0], (k, 1))
-        self.still = np.zeros((k, 3))  # the table's velocity and acceleration
         self.distance = np.full(k, np.inf)
-        self.point = np.zeros((k, 3))
+        self.point = np.zeros((k, 3))  # the lower end of each capsule's axis, world
 
     @property
     def n_rows(self) -> int:
@@ -133,20 +131,18 @@ class TableClearance:
 
     def update(self) -> float:
         """Each capsule's distance to the table for the placed configuration; the smallest."""
-        a = self.distances.a_world[self.capsules]
-        b = self.distances.b_world[self.capsules]
-        self.point = np.where((a[:, 2] <= b[:, 2])[:, None], a, b)
-        self.distance = self.point[:, 2] - self.radius - self.height
-        return float(self.distance.min())
+        ld = self.distances
+        return float(
+            table_distances(
+                ld.a_world, ld.b_world, self.capsules, self.radius, self.height, self.point,
+                self.distance,
+            )
+        )  # fmt: skip
 
     def rows(self, ctx: StepContext) -> Rows:
-        near = np.flatnonzero(self.distance < self.influence)
         dyn = ctx.dyn
-        if len(near) == 0:
-            return np.zeros((0, dyn.model.nv)), np.zeros(0), np.zeros(0)
-        G, lower = distance_rows(
-            dyn.J_world, dyn.dJ_world, dyn.dq, self.ncols[near], self.point[near],
-            self.normal[near], self.still[near], self.still[near], self.distance[near],
-            self.margin, self.k1, self.k2,
+        G, lower = table_rows(
+            dyn.J_world, dyn.dJ_world, dyn.dq, self.ncols, self.point, self.distance,
+            self.influence, self.margin, self.k1, self.k2,
         )  # fmt: skip
         return G, lower, np.full(len(lower), INF)

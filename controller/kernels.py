@@ -141,6 +141,34 @@ def pair_normals(link_pt, obs_pt, dist, a, b, caps, centre, obst):
     return normal
 
 
+@njit(cache=True)
+def table_distances(a, b, caps, radius, height, point, dist):
+    """Each listed capsule's height above the plane z = height: the lower end of its axis (into
+    `point`) and min(a_z, b_z) - r - height (into `dist`). Returns the smallest."""
+    smallest = np.inf
+    for j in range(caps.shape[0]):
+        i = caps[j]
+        low = a[i] if a[i, 2] <= b[i, 2] else b[i]
+        point[j, 0], point[j, 1], point[j, 2] = low[0], low[1], low[2]
+        dist[j] = low[2] - radius[j] - height
+        smallest = min(smallest, dist[j])
+    return smallest
+
+
+@njit(cache=True)
+def table_rows(J, dJ, dq, ncols, point, dist, influence, margin, k1, k2):
+    """distance_rows for the capsules closer than `influence` to the table (normal +z, the plane
+    still), from table_distances' points and distances."""
+    near = np.flatnonzero(dist < influence)
+    m = near.shape[0]
+    n = np.zeros((m, 3))
+    n[:, 2] = 1.0
+    still = np.zeros((m, 3))
+    return distance_rows(
+        J, dJ, dq, ncols[near], point[near], n, still, still, dist[near], margin, k1, k2
+    )
+
+
 def warm_up() -> None:
     """Compile (or load from numba's cache) every kernel now, not in the first control step."""
     z6, z7 = np.zeros(6), np.zeros(7)
@@ -153,3 +181,5 @@ def warm_up() -> None:
     a, b = np.zeros((2, 3)), np.ones((2, 3))
     broad_phase(a, b, np.ones(2), pts, np.ones(1), 0.1, 4, 2)
     pair_normals(pts, pts, np.zeros(1), a, b, idx, pts, idx)
+    table_distances(a, b, idx, np.ones(1), 0.0, pts, np.zeros(1))
+    table_rows(J, J, z7, idx, pts, np.zeros(1), 0.1, 0.0, 1.0, 1.0)
