@@ -124,6 +124,7 @@ def run_controller(argv: list[str] | None = None) -> int:
                     "seed",
                     "success",
                     "collisions",
+                    "table_contacts",
                     "min_clearance_m",
                     "goal_position_error_m",
                 )
