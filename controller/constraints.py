@@ -120,7 +120,6 @@ class TableClearance:
         self.distances = distances
         self.capsules = np.flatnonzero(distances.joint_count >= 2)
         self.ncols = distances.joint_count[self.capsules]
-        self.radius = distances.radius[self.capsules]
         k = len(self.capsules)
         self.distance = np.full(k, np.inf)
         self.point = np.zeros((k, 3))  # the lower end of each capsule's axis, world
@@ -134,7 +133,7 @@ class TableClearance:
         ld = self.distances
         return float(
             table_distances(
-                ld.a_world, ld.b_world, self.capsules, self.radius, self.height, self.point,
+                ld.a_world, ld.b_world, self.capsules, ld.radius, self.height, self.point,
                 self.distance,
             )
         )  # fmt: skip

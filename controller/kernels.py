@@ -143,14 +143,15 @@ def pair_normals(link_pt, obs_pt, dist, a, b, caps, centre, obst):
 
 @njit(cache=True)
 def table_distances(a, b, caps, radius, height, point, dist):
-    """Each listed capsule's height above the plane z = height: the lower end of its axis (into
-    `point`) and min(a_z, b_z) - r - height (into `dist`). Returns the smallest."""
+    """Each listed capsule's height above the plane z = height (a, b, radius: all capsules;
+    caps: the listed ones): the lower end of its axis (into `point`) and
+    min(a_z, b_z) - r - height (into `dist`), in the order of `caps`. Returns the smallest."""
     smallest = np.inf
     for j in range(caps.shape[0]):
         i = caps[j]
         low = a[i] if a[i, 2] <= b[i, 2] else b[i]
         point[j, 0], point[j, 1], point[j, 2] = low[0], low[1], low[2]
-        dist[j] = low[2] - radius[j] - height
+        dist[j] = low[2] - radius[i] - height
         smallest = min(smallest, dist[j])
     return smallest
 
