@@ -89,17 +89,19 @@ def broad_phase(a, b, cap_radius, centre, obs_radius, influence, max_pairs, per_
     pair when none is that close (so that the clearance is always measured).
 
     The surface distance |p - closest point of segment a-b| - r_capsule - r_sphere is exact.
-    Returns (capsule index, obstacle index).
+    Returns (capsule index, obstacle index, that distance).
     """
     nc, no = a.shape[0], centre.shape[0]
     d = np.empty((nc, no))
     for i in range(nc):
-        ab = b[i] - a[i]
-        ll = max(ab @ ab, 1e-12)
+        ax, ay, az = a[i, 0], a[i, 1], a[i, 2]
+        ux, uy, uz = b[i, 0] - ax, b[i, 1] - ay, b[i, 2] - az
+        ll = max(ux * ux + uy * uy + uz * uz, 1e-12)
         for k in range(no):
-            t = min(max((centre[k] - a[i]) @ ab / ll, 0.0), 1.0)
-            diff = centre[k] - (a[i] + t * ab)
-            d[i, k] = np.sqrt(diff @ diff) - cap_radius[i] - obs_radius[k]
+            px, py, pz = centre[k, 0] - ax, centre[k, 1] - ay, centre[k, 2] - az
+            t = min(max((px * ux + py * uy + pz * uz) / ll, 0.0), 1.0)
+            dx, dy, dz = px - t * ux, py - t * uy, pz - t * uz
+            d[i, k] = np.sqrt(dx * dx + dy * dy + dz * dz) - cap_radius[i] - obs_radius[k]
     keep = np.zeros((nc, no), dtype=np.bool_)
     for k in range(no):
         order = np.argsort(d[:, k])
@@ -109,16 +111,45 @@ def broad_phase(a, b, cap_radius, centre, obs_radius, influence, max_pairs, per_
     flat = np.argsort(d.ravel())
     caps = np.empty(max_pairs, dtype=np.int64)
     obst = np.empty(max_pairs, dtype=np.int64)
+    dist = np.empty(max_pairs)
     m = 0
     for f in flat:
         i, k = f // no, f % no
         if keep[i, k] and m < max_pairs:
-            caps[m], obst[m] = i, k
+            caps[m], obst[m], dist[m] = i, k, d[i, k]
             m += 1
     if m == 0:
-        caps[0], obst[0] = flat[0] // no, flat[0] % no
+        i, k = flat[0] // no, flat[0] % no
+        caps[0], obst[0], dist[0] = i, k, d[i, k]
         m = 1
-    return caps[:m], obst[:m]
+    return caps[:m], obst[:m], dist[:m]
+
+
+@njit(cache=True)
+def capsule_ends(H, frame_index, a_local, b_local, local_rot):
+    """World ends and axis frames of the capsules: for capsule k on frame f = frame_index[k]
+    with pose H[f] = (R, t), a = R a_local + t, b = R b_local + t and R local_rot[k].
+    Returns (a, b, rotation)."""
+    nc = a_local.shape[0]
+    a = np.empty((nc, 3))
+    b = np.empty((nc, 3))
+    rot = np.empty((nc, 3, 3))
+    for k in range(nc):
+        f = frame_index[k]
+        for i in range(3):
+            sa = 0.0
+            sb = 0.0
+            for j in range(3):
+                sa += H[f, i, j] * a_local[k, j]
+                sb += H[f, i, j] * b_local[k, j]
+            a[k, i] = sa + H[f, i, 3]
+            b[k, i] = sb + H[f, i, 3]
+            for m in range(3):
+                s = 0.0
+                for j in range(3):
+                    s += H[f, i, j] * local_rot[k, j, m]
+                rot[k, i, m] = s
+    return a, b, rot
 
 
 @njit(cache=True)
@@ -182,5 +213,6 @@ def warm_up() -> None:
     a, b = np.zeros((2, 3)), np.ones((2, 3))
     broad_phase(a, b, np.ones(2), pts, np.ones(1), 0.1, 4, 2)
     pair_normals(pts, pts, np.zeros(1), a, b, idx, pts, idx)
+    capsule_ends(np.zeros((1, 4, 4)), idx, pts, pts, np.zeros((1, 3, 3)))
     table_distances(a, b, idx, np.ones(1), 0.0, pts, np.zeros(1))
     table_rows(J, J, z7, idx, pts, np.zeros(1), 0.1, 0.0, 1.0, 1.0)

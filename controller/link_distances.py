@@ -2,7 +2,8 @@
 
 An exact point-segment test (compiled) is the broad phase; python-fcl computes the distance and the
 nearest points of every pair inside the influence distance (and of the nearest pair otherwise, so
-that the logged clearance is always an FCL distance).
+that the logged clearance is always an FCL distance): its closed-form sphere-capsule distance for
+shapes apart, its signed distance (penetration depth) for shapes that overlap.
 """
 
 from __future__ import annotations
@@ -15,9 +16,11 @@ import numpy as np
 
 from controller.dynamics import RobotDynamics
 from controller.interface import ObstacleState
-from controller.kernels import broad_phase, pair_normals
+from controller.kernels import broad_phase, capsule_ends, pair_normals
 from controller.robot_config import Capsule
 from controller.robot_model import PandaModel
+
+TOUCHING = 1e-6  # m: pairs the exact broad phase puts closer than this get FCL's signed distance
 
 
 @dataclass
@@ -75,23 +78,28 @@ class LinkDistances:
             )
         self._local_rot = np.array(local_rot)
         self._spheres: list[tuple[float, fcl.CollisionObject]] = []
-        self._request = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
+        self._request = fcl.DistanceRequest(enable_nearest_points=True)
+        self._request_signed = fcl.DistanceRequest(
+            enable_nearest_points=True, enable_signed_distance=True
+        )
         self.a_world = np.zeros_like(self.a_local)
         self.b_world = np.zeros_like(self.b_local)
         self._placed = np.zeros(len(capsules), dtype=bool)
         self._cap_rotation = np.tile(np.eye(3), (len(capsules), 1, 1))
+        self._centre = np.zeros_like(self.a_local)
         self._unique_frames, self._frame_index = np.unique(self.frame_ids, return_inverse=True)
+        self._unique_frame_list = [int(f) for f in self._unique_frames]
         self._frame_poses = np.zeros((len(self._unique_frames), 4, 4))
 
     def place(self, dyn: RobotDynamics) -> None:
         """World endpoints of every capsule for the configuration in `dyn`."""
-        H = self._frame_poses
-        for j, fid in enumerate(self._unique_frames):
-            H[j] = dyn.frame_placement(int(fid)).homogeneous
-        R, t = H[self._frame_index, :3, :3], H[self._frame_index, :3, 3]
-        self.a_world = np.einsum("kij,kj->ki", R, self.a_local) + t
-        self.b_world = np.einsum("kij,kj->ki", R, self.b_local) + t
-        self._cap_rotation = np.einsum("kij,kjl->kil", R, self._local_rot)
+        H, oMf = self._frame_poses, dyn.data.oMf
+        for j, fid in enumerate(self._unique_frame_list):
+            H[j] = oMf[fid].homogeneous
+        self.a_world, self.b_world, self._cap_rotation = capsule_ends(
+            H, self._frame_index, self.a_local, self.b_local, self._local_rot
+        )
+        self._centre = 0.5 * (self.a_world + self.b_world)
         self._placed[:] = False
 
     def _place_spheres(self, obs: ObstacleState) -> list[fcl.CollisionObject]:
@@ -120,24 +128,23 @@ class LinkDistances:
             return DistancePairs(
                 e.astype(int), e.astype(int), e, np.zeros((0, 3)), np.zeros((0, 3)), np.inf
             )
-        caps, obst = broad_phase(
+        caps, obst, exact = broad_phase(
             self.a_world, self.b_world, self.radius, obs.position, obs.radius,
             influence, max_pairs, per_obstacle,
         )  # fmt: skip
         spheres = self._place_spheres(obs)
-        objects, placed, request, distance = (
-            self._objects,
-            self._placed,
-            self._request,
-            fcl.distance,
-        )
+        objects, placed, distance = self._objects, self._placed, fcl.distance
+        centre, rotation = self._centre, self._cap_rotation
         dist, link_pts, obs_pts = [], [], []
-        for i, k in zip(caps.tolist(), obst.tolist(), strict=True):
+        for i, k, d in zip(caps.tolist(), obst.tolist(), exact.tolist(), strict=True):
             cap = objects[i]
             if not placed[i]:  # FCL's capsule is along its z axis, centred at its origin
-                cap.setRotation(self._cap_rotation[i])
-                cap.setTranslation(0.5 * (self.a_world[i] + self.b_world[i]))
+                cap.setRotation(rotation[i])
+                cap.setTranslation(centre[i])
                 placed[i] = True
+            # apart, FCL's sphere-capsule distance is closed-form (exact); its signed distance,
+            # needed only for overlapping shapes, is an iterative estimate and twice as slow
+            request = self._request if d > TOUCHING else self._request_signed
             result = fcl.DistanceResult()
             dist.append(distance(cap, spheres[k], request, result))
             p_link, p_obs = result.nearest_points

@@ -38,17 +38,40 @@ def test_fcl_distance_and_normal_match_the_capsule_sphere_formula(panda, robot_c
             )
             if exact <= 1e-3:
                 continue
-            # FCL's GJK is accurate to tens of micrometres here (the QP keeps a 3 mm buffer)
-            assert abs(pairs.distance[j] - exact) < 1e-4
+            # apart, FCL's sphere-capsule distance is its closed form: exact, and so are its
+            # nearest points (its signed distance, GJK/EPA, was up to 5 um and 0.5 mm off)
+            assert abs(pairs.distance[j] - exact) < 1e-12
             # the normal points from the obstacle to the link point, which lies on the capsule
             np.testing.assert_allclose(
                 pairs.link_point[j] - pairs.normal[j] * pairs.distance[j],
                 centre + 0.05 * pairs.normal[j],
-                atol=5e-4,  # FCL nearest points: GJK tolerance
+                atol=1e-12,
             )
             checked += 1
         assert pairs.min_distance == min(pairs.distance)
     assert checked > 100
+
+
+def test_an_overlapping_pair_gets_a_negative_signed_distance(panda, robot_cfg):
+    """A sphere sunk 1-2 cm into a link: FCL's signed distance (penetration depth), near the
+    exact overlap, and a unit normal from the sphere's centre towards the link's axis."""
+    rng = np.random.default_rng(2)
+    dyn = RobotDynamics(panda)
+    dist = LinkDistances(panda, robot_cfg.capsules)
+    dyn.update(np.array(robot_cfg.impedance.posture), np.zeros(7))
+    dist.place(dyn)
+    for i in range(len(robot_cfg.capsules)):
+        mid = 0.5 * (dist.a_world[i] + dist.b_world[i])
+        axis = dist.b_world[i] - dist.a_world[i]
+        side = np.cross(axis if np.linalg.norm(axis) > 1e-9 else [0, 0, 1.0], rng.normal(size=3))
+        side /= np.linalg.norm(side)
+        depth = rng.uniform(0.01, 0.02)
+        centre = mid + (dist.radius[i] + 0.05 - depth) * side
+        pairs = dist.compute(_obstacles([centre], 0.05), influence=0.15, max_pairs=64)
+        exact = segment_point_distance(dist.a_world, dist.b_world, centre) - dist.radius - 0.05
+        assert pairs.min_distance < 0.0
+        assert abs(pairs.min_distance - exact.min()) < 1e-3
+        np.testing.assert_allclose(np.linalg.norm(pairs.normal, axis=1), 1.0, atol=1e-12)
 
 
 def test_only_pairs_inside_the_influence_distance(panda, robot_cfg):
