@@ -13,7 +13,14 @@ import numpy as np
 
 from controller.dynamics import RobotDynamics
 from controller.interface import ObstacleState
-from controller.kernels import distance_rows, table_distances, table_rows
+from controller.kernels import (
+    distance_rows,
+    limit_barrier_bounds,
+    table_distances,
+    table_rows,
+    torque_window,
+    velocity_barrier_bounds,
+)
 from controller.link_distances import DistancePairs, LinkDistances
 from controller.robot_config import QPConfig, RobotConfig
 
@@ -37,14 +44,12 @@ class TorqueLimit:
     """|tau| <= tau_max and |tau - tau_prev| <= rate * dt, with tau = M ddq + C dq + g."""
 
     def __init__(self, cfg: RobotConfig) -> None:
-        self.tau_max = np.array(cfg.torque_limit)
-        self.step = cfg.torque_rate_limit * cfg.control_period
+        self.tau_max = np.array(cfg.torque_limit, dtype=float)
+        self.step = float(cfg.torque_rate_limit * cfg.control_period)
 
     def bounds(self, tau_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Torque window reachable this step."""
-        lo = np.maximum(-self.tau_max, tau_prev - self.step)
-        hi = np.minimum(self.tau_max, tau_prev + self.step)
-        return lo, np.maximum(hi, lo)
+        return torque_window(self.tau_max, self.step, tau_prev)
 
     def rows(self, ctx: StepContext) -> Rows:
         lo, hi = self.bounds(ctx.tau_prev)
@@ -59,14 +64,14 @@ class JointPositionLimit:
 
     def __init__(self, cfg: RobotConfig) -> None:
         m = cfg.qp.joint_limit_margin
-        self.lo = np.array(cfg.position_min) + m
-        self.hi = np.array(cfg.position_max) - m
-        self.k1, self.k2 = cfg.qp.joint_limit_k1, cfg.qp.joint_limit_k2
+        self.lo = np.array(cfg.position_min, dtype=float) + m
+        self.hi = np.array(cfg.position_max, dtype=float) - m
+        self.k1, self.k2 = float(cfg.qp.joint_limit_k1), float(cfg.qp.joint_limit_k2)
 
     def rows(self, ctx: StepContext) -> Rows:
-        q, dq = ctx.dyn.q, ctx.dyn.dq
-        upper = self.k2 * (self.hi - q) - self.k1 * dq
-        lower = self.k2 * (self.lo - q) - self.k1 * dq
+        lower, upper = limit_barrier_bounds(
+            self.lo, self.hi, ctx.dyn.q, ctx.dyn.dq, self.k1, self.k2
+        )
         return None, lower, upper
 
 
@@ -74,12 +79,12 @@ class JointVelocityLimit:
     """First-order barrier ddq <= gain (dq_max - dq), ddq >= gain (-dq_max - dq)."""
 
     def __init__(self, cfg: RobotConfig) -> None:
-        self.v = cfg.qp.velocity_margin * np.array(cfg.velocity_limit)
-        self.gain = cfg.qp.velocity_gain
+        self.v = cfg.qp.velocity_margin * np.array(cfg.velocity_limit, dtype=float)
+        self.gain = float(cfg.qp.velocity_gain)
 
     def rows(self, ctx: StepContext) -> Rows:
-        dq = ctx.dyn.dq
-        return None, self.gain * (-self.v - dq), self.gain * (self.v - dq)
+        lower, upper = velocity_barrier_bounds(self.v, ctx.dyn.dq, self.gain)
+        return None, lower, upper
 
 
 class ObstacleDistance:

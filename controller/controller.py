@@ -114,7 +114,7 @@ class CartesianController:
         """Damp the joints to a stop: tau = M (-c dq) + C dq + g, clipped to the torque window."""
         dyn = self.dyn
         tau = dyn.M @ (-self.cfg.qp.brake_damping * dyn.dq) + dyn.nle
-        return np.clip(tau, *window)
+        return np.minimum(np.maximum(tau, window[0]), window[1])  # np.clip, 3x cheaper
 
     def step(self, q: np.ndarray, dq: np.ndarray, obstacles: ObstacleState) -> StepInfo:
         """Compute the torque to hold until the next step."""
@@ -169,7 +169,7 @@ class CartesianController:
                 c.relaxed += 1
             else:
                 tau = self.brake_torque(window)
-        tau = np.clip(tau, *window)
+        tau = np.minimum(np.maximum(tau, window[0]), window[1])  # np.clip, 3x cheaper
         self.tau_prev = tau
         t5 = time.perf_counter()
         parts = {

@@ -83,6 +83,45 @@ def qp_objective(M, task_metric, weight, tau_free):
 
 
 @njit(cache=True)
+def torque_window(tau_max, step, tau_prev):
+    """The torques reachable this step: |tau| <= tau_max and |tau - tau_prev| <= step, each
+    joint's window never empty. Returns (lower, upper)."""
+    n = tau_max.shape[0]
+    lo = np.empty(n)
+    hi = np.empty(n)
+    for i in range(n):
+        lo[i] = max(-tau_max[i], tau_prev[i] - step)
+        hi[i] = max(min(tau_max[i], tau_prev[i] + step), lo[i])
+    return lo, hi
+
+
+@njit(cache=True)
+def limit_barrier_bounds(lo, hi, q, dq, k1, k2):
+    """Bounds on ddq of the second-order joint-limit barrier: k2 (lo - q) - k1 dq <= ddq <=
+    k2 (hi - q) - k1 dq. Returns (lower, upper)."""
+    n = q.shape[0]
+    lower = np.empty(n)
+    upper = np.empty(n)
+    for i in range(n):
+        upper[i] = k2 * (hi[i] - q[i]) - k1 * dq[i]
+        lower[i] = k2 * (lo[i] - q[i]) - k1 * dq[i]
+    return lower, upper
+
+
+@njit(cache=True)
+def velocity_barrier_bounds(v, dq, gain):
+    """Bounds on ddq of the first-order velocity barrier: gain (-v - dq) <= ddq <= gain (v - dq).
+    Returns (lower, upper)."""
+    n = dq.shape[0]
+    lower = np.empty(n)
+    upper = np.empty(n)
+    for i in range(n):
+        lower[i] = gain * (-v[i] - dq[i])
+        upper[i] = gain * (v[i] - dq[i])
+    return lower, upper
+
+
+@njit(cache=True)
 def broad_phase(a, b, cap_radius, centre, obs_radius, influence, max_pairs, per_obstacle):
     """Capsule-sphere pairs to hand to FCL, closest first: for each obstacle its `per_obstacle`
     closest capsules closer than `influence`, at most `max_pairs` in all; the single closest
@@ -210,6 +249,9 @@ def warm_up() -> None:
     idx = np.zeros(1, dtype=np.int64)
     distance_rows(J, J, z7, idx, pts, pts, pts, pts, np.zeros(1), 0.0, 1.0, 1.0)
     qp_objective(M, M, 1.0, z7)
+    torque_window(z7 + 1.0, 1.0, z7)
+    limit_barrier_bounds(z7, z7, z7, z7, 1.0, 1.0)
+    velocity_barrier_bounds(z7, z7, 1.0)
     a, b = np.zeros((2, 3)), np.ones((2, 3))
     broad_phase(a, b, np.ones(2), pts, np.ones(1), 0.1, 4, 2)
     pair_normals(pts, pts, np.zeros(1), a, b, idx, pts, idx)

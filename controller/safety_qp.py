@@ -23,6 +23,7 @@ from controller.kernels import qp_objective
 from controller.relaxed_qp import RelaxedQP
 from controller.robot_config import QPConfig
 
+SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
 ACTIVE_DUAL = 1e-6  # a row whose multiplier exceeds this binds (100x the configured eps_abs)
 
 
@@ -69,41 +70,54 @@ class SafetyQP:
         kinds = [isinstance(c, (ObstacleDistance, TableClearance)) for c in self.constraints]
         if any(kinds) and not all(kinds[kinds.index(True) :]):
             raise ValueError("safety QP: the barrier constraints must come last (one soft block)")
+        self._kinds = [
+            (c, isinstance(c, ObstacleDistance), k)
+            for c, k in zip(self.constraints, kinds, strict=True)
+        ]
+        self._rows_used = 0  # rows [0, _rows_used) hold last step's constraints; the rest are free
         self.relaxed = RelaxedQP(nv, n_rows, cfg.eps_abs, cfg.eps_primal_infeasible)
 
     def assemble(self, ctx: StepContext) -> None:
         """Fill C, l, u, l_box, u_box from the constraints (too many rows is an error)."""
-        self.C[:] = 0.0
-        self.l[:] = -INF
-        self.u[:] = INF
-        self.l_box[:] = -INF
-        self.u_box[:] = INF
+        C, lo_rows, hi_rows, l_box, u_box = self.C, self.l, self.u, self.l_box, self.u_box
         r = 0
         soft_start = None
-        for con in self.constraints:
+        boxed = False
+        for con, is_distance, is_barrier in self._kinds:
             G, lo, hi = con.rows(ctx)
             if G is None:
-                np.maximum(self.l_box, lo, out=self.l_box)
-                np.minimum(self.u_box, hi, out=self.u_box)
+                if boxed:
+                    np.maximum(l_box, lo, out=l_box)
+                    np.minimum(u_box, hi, out=u_box)
+                else:
+                    l_box[:], u_box[:] = lo, hi
+                    boxed = True
                 continue
             m = len(lo)
             if r + m > self.n_rows:
                 raise ValueError(f"safety QP: {r + m} rows exceed the {self.n_rows} allotted")
-            self.C[r : r + m] = G
-            self.l[r : r + m] = lo
-            self.u[r : r + m] = hi
-            if isinstance(con, ObstacleDistance):
+            C[r : r + m] = G
+            lo_rows[r : r + m] = lo
+            hi_rows[r : r + m] = hi
+            if is_distance:
                 self._distance_rows = slice(r, r + m)
-            if isinstance(con, (ObstacleDistance, TableClearance)) and soft_start is None:
+            if is_barrier and soft_start is None:
                 soft_start = r
             r += m
+        if r < self._rows_used:  # rows filled last step but not this one: free again
+            C[r : self._rows_used] = 0.0
+            lo_rows[r : self._rows_used] = -INF
+            hi_rows[r : self._rows_used] = INF
+        self._rows_used = r
+        if not boxed:
+            l_box[:], u_box[:] = -INF, INF
         self._barrier_rows = slice(r if soft_start is None else soft_start, r)
         # conflicting box bounds (a state already past a barrier): keep the one that brakes
-        bad = self.l_box > self.u_box
-        if np.any(bad):
-            mid = 0.5 * (self.l_box[bad] + self.u_box[bad])
-            self.l_box[bad] = mid
-            self.u_box[bad] = mid
+        bad = l_box > u_box
+        if bad.any():
+            mid = 0.5 * (l_box[bad] + u_box[bad])
+            l_box[bad] = mid
+            u_box[bad] = mid
 
     def objective(
         self, ctx: StepContext, tau_imp: np.ndarray, task_metric: np.ndarray | None = None
@@ -132,9 +146,11 @@ class SafetyQP:
             self.C[-2:] = 0.0
             self.C[-2:, 0] = 1.0
             self.l[-2:], self.u[-2:] = (1.0, -INF), (INF, -1.0)
+            self._rows_used = self.n_rows  # the next assemble frees these rows again
         H, g = self.objective(ctx, tau_imp, task_metric)
         qp = self.qp
         warm = self._initialised
+        ok = False
         if warm:
             qp.update(
                 H,
@@ -149,7 +165,8 @@ class SafetyQP:
                 update_preconditioner=False,  # kept from the last init: saves ~40% of the time
             )
             qp.solve()
-        if not warm or not self._solved():
+            ok, ddq = self._solved()
+        if not ok:
             # cold start: a fresh init, also the one retry when a warm start failed (after a large
             # change of the problem, e.g. distance rows leaving, stale duals can stall ProxSuite
             # or make it misreport infeasibility). NB: ProxSuite 0.8
@@ -158,25 +175,25 @@ class SafetyQP:
             qp.init(H, g, None, None, self.C, self.l, self.u, self.l_box, self.u_box)
             qp.solve()
             qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-            self._initialised = True
+            ok, ddq = self._solved()
         res = qp.results
-        ok = self._solved()
-        ddq = np.array(res.x)
-        tau = ctx.dyn.M @ ddq + ctx.dyn.nle
+        dyn = ctx.dyn
+        tau = dyn.M @ ddq + dyn.nle
         self._initialised = ok  # a failed iterate is a poor warm start
         rows = self._distance_rows
         active = ok and rows.stop > rows.start and bool(np.any(np.abs(res.z[rows]) > ACTIVE_DUAL))
-        sol = QPSolution(ok, tau, ddq, res.info.status.name, int(res.info.iter), active)
+        info = res.info
+        sol = QPSolution(ok, tau, ddq, info.status.name, int(info.iter), active)
         if not ok:
             sol.relaxed, ddq, sol.slack = self.relaxed.solve(
                 H, g, self.C, self.l, self.u, self.l_box, self.u_box, self._barrier_rows
             )
             if sol.relaxed:
-                sol.ddq, sol.tau = ddq, ctx.dyn.M @ ddq + ctx.dyn.nle
+                sol.ddq, sol.tau = ddq, dyn.M @ ddq + dyn.nle
         return sol
 
-    def _solved(self) -> bool:
+    def _solved(self) -> tuple[bool, np.ndarray]:
+        """(whether ProxSuite solved the problem with a finite solution, that solution)."""
         res = self.qp.results
-        return res.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED and bool(
-            np.isfinite(res.x).all()
-        )
+        x = np.array(res.x)  # res.x is a view of ProxSuite's own memory
+        return res.info.status == SOLVED and bool(np.isfinite(x).all()), x
