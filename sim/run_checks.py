@@ -1,6 +1,7 @@
 """What `run-controller` checks of a scenario against the robot before it runs anything: the
-robot file against the URDF, a start configuration within the joint limits, every given TCP pose
-inside the workspace. Each problem is a ConfigError naming the file, the key and the reason."""
+robot file against the URDF and the simulated table, a start configuration within the joint
+limits, every given TCP pose inside the workspace. Each problem is a ConfigError naming the file,
+the key and the reason."""
 
 from __future__ import annotations
 
@@ -9,16 +10,23 @@ import numpy as np
 from controller.robot_config import RobotConfig
 from controller.robot_model import build_panda_model
 from model.config_io import ConfigError
-from sim.pose_checks import workspace_problem
+from sim.pose_checks import TABLE_TOP_Z, workspace_problem
 from sim.scenario import GeodesicPath, Scenario
 
 
 def check_robot(cfg: RobotConfig, robot_source: str) -> None:
-    """The robot file's names against the URDF (joints, TCP frame, capsule links)."""
+    """The robot file's names against the URDF (joints, TCP frame, capsule links), and its table
+    barrier against the simulated table: a plane below the table top would let links into it."""
     try:
         build_panda_model(cfg)
     except ValueError as exc:
         raise ConfigError(f"{robot_source}: {str(exc).removeprefix('robot config: ')}") from None
+    height = cfg.qp.table_height
+    if height is not None and height < TABLE_TOP_Z:
+        raise ConfigError(
+            f"{robot_source}: qp.table_height: {height} m is below the simulated table top "
+            f"({TABLE_TOP_Z} m): the table barrier would let the arm's links into the table"
+        )
 
 
 def check_scenario(sc: Scenario, cfg: RobotConfig, source: str) -> None:

@@ -130,7 +130,8 @@ def test_malformed_robot_yaml(no_runs):
 
 
 def _robot_misfits() -> st.SearchStrategy[Mutation]:
-    """robot.yaml with names the URDF does not have, or limits the wrong way round."""
+    """robot.yaml with names the URDF does not have, limits the wrong way round, or a table
+    barrier below the simulated table's top."""
     data = yaml.safe_load(_text(CONFIG_DIR / "robot.yaml"))
     name = st.from_regex(r"[a-z][a-z0-9_]{0,10}", fullmatch=True).map(lambda s: f"x_{s}")
 
@@ -149,6 +150,11 @@ def _robot_misfits() -> st.SearchStrategy[Mutation]:
         d["position_min"][i], d["position_max"][i] = d["position_max"][i], d["position_min"][i]
         return Mutation(dump(d), "position_min", f"limits of joint {i} swapped")
 
+    def lowered(height: float) -> Mutation:
+        d = yaml.safe_load(dump(data))
+        d["qp"]["table_height"] = height
+        return Mutation(dump(d), "qp.table_height", f"table barrier at {height} m")
+
     n_caps = len(data["capsules"])
     return st.one_of(
         st.tuples(st.integers(0, 6), name).map(lambda a: renamed("joint_names", *a)),
@@ -156,6 +162,7 @@ def _robot_misfits() -> st.SearchStrategy[Mutation]:
         name.map(lambda s: renamed("tcp_frame", None, s)),
         st.lists(name, min_size=1, max_size=2).map(lambda s: renamed("finger_joints", None, s)),
         st.integers(0, 6).map(swapped),
+        st.floats(-5.0, -1e-6).map(lowered),
     )
 
 

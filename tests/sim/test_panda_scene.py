@@ -68,3 +68,15 @@ def test_gravity_terms_agree(scene, panda, robot_cfg):
         mujoco.mj_forward(m, d)
         g = pin.computeGeneralizedGravity(panda.model, pd, q)
         np.testing.assert_allclose(d.qfrc_bias, g, atol=1e-6 * (1 + np.abs(g).max()))
+
+
+def test_the_table_top_is_written_alike_everywhere(scene, robot_cfg):
+    """The simulated table's top (the compiled MuJoCo box), the workspace check's copy and the
+    shipped robot.yaml's table barrier are the same plane."""
+    from sim import panda_scene, pose_checks
+
+    model, g = scene.model, scene.table_geom_id
+    top = model.geom_pos[g][2] + model.geom_size[g][2]
+    assert top == pytest.approx(panda_scene.TABLE_TOP_Z, abs=1e-12)
+    assert pose_checks.TABLE_TOP_Z == panda_scene.TABLE_TOP_Z
+    assert robot_cfg.qp.table_height == panda_scene.TABLE_TOP_Z
