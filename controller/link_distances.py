@@ -154,7 +154,10 @@ class LinkDistances:
         normal = pair_normals(
             link_pt, obs_pt, dist_a, self.a_world, self.b_world, caps, obs.position, obst
         )
+        smallest = float(dist_a.min())
         keep = dist_a < influence
+        if keep.all():  # the broad phase's pairs, all inside (FCL's distance is its own here)
+            return DistancePairs(caps, obst, dist_a, link_pt, normal, smallest)
         return DistancePairs(
-            caps[keep], obst[keep], dist_a[keep], link_pt[keep], normal[keep], float(dist_a.min())
+            caps[keep], obst[keep], dist_a[keep], link_pt[keep], normal[keep], smallest
         )

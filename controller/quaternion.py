@@ -75,7 +75,7 @@ def quat_to_matrix(q: ArrayLike) -> Array:
 
 def quat_to_matrix_single(q: np.ndarray) -> Array:
     """Rotation matrix of ONE unit quaternion (w,x,y,z): the cheap form for the 1 kHz loop."""
-    w, x, y, z = (float(c) for c in q)
+    w, x, y, z = q.tolist()
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
