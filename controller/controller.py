@@ -37,6 +37,12 @@ from controller.spline_kernels import warm_up as warm_up_splines
 PARTS = ("pinocchio", "ruckig", "impedance", "fcl", "qp")
 
 
+def clip_to(tau: np.ndarray, window: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """tau clipped into the torque window (lower <= upper): np.clip's result, at 1.4 us on 7
+    numbers against np.clip's 4.7."""
+    return np.minimum(np.maximum(tau, window[0]), window[1])
+
+
 @dataclass
 class StepInfo:
     """What one step did, for logging (arrays are copies owned by the caller)."""
@@ -114,7 +120,7 @@ class CartesianController:
         """Damp the joints to a stop: tau = M (-c dq) + C dq + g, clipped to the torque window."""
         dyn = self.dyn
         tau = dyn.M @ (-self.cfg.qp.brake_damping * dyn.dq) + dyn.nle
-        return np.minimum(np.maximum(tau, window[0]), window[1])  # np.clip, 3x cheaper
+        return clip_to(tau, window)
 
     def step(self, q: np.ndarray, dq: np.ndarray, obstacles: ObstacleState) -> StepInfo:
         """Compute the torque to hold until the next step."""
@@ -169,7 +175,7 @@ class CartesianController:
                 c.relaxed += 1
             else:
                 tau = self.brake_torque(window)
-        tau = np.minimum(np.maximum(tau, window[0]), window[1])  # np.clip, 3x cheaper
+        tau = clip_to(tau, window)
         self.tau_prev = tau
         t5 = time.perf_counter()
         parts = {

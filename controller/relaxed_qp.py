@@ -94,7 +94,12 @@ class RelaxedQP:
 
     def _solve(self) -> tuple[bool, np.ndarray]:
         self.qp.solve()
-        res = self.qp.results
-        x = np.array(res.x)
-        ok = res.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED and bool(np.isfinite(x).all())
-        return ok, x
+        return finite_solution(self.qp)
+
+
+def finite_solution(qp: proxqp.dense.QP) -> tuple[bool, np.ndarray]:
+    """(whether ProxSuite solved `qp` with a finite solution, a copy of that solution: res.x is
+    a view of ProxSuite's own memory)."""
+    res = qp.results
+    x = np.array(res.x)
+    return res.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED and bool(np.isfinite(x).all()), x

@@ -20,10 +20,9 @@ from proxsuite import proxqp
 
 from controller.constraints import INF, ObstacleDistance, StepContext, TableClearance
 from controller.kernels import qp_objective
-from controller.relaxed_qp import RelaxedQP
+from controller.relaxed_qp import RelaxedQP, finite_solution
 from controller.robot_config import QPConfig
 
-SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
 ACTIVE_DUAL = 1e-6  # a row whose multiplier exceeds this binds (100x the configured eps_abs)
 
 
@@ -165,7 +164,7 @@ class SafetyQP:
                 update_preconditioner=False,  # kept from the last init: saves ~40% of the time
             )
             qp.solve()
-            ok, ddq = self._solved()
+            ok, ddq = finite_solution(qp)
         if not ok:
             # cold start: a fresh init, also the one retry when a warm start failed (after a large
             # change of the problem, e.g. distance rows leaving, stale duals can stall ProxSuite
@@ -175,7 +174,7 @@ class SafetyQP:
             qp.init(H, g, None, None, self.C, self.l, self.u, self.l_box, self.u_box)
             qp.solve()
             qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-            ok, ddq = self._solved()
+            ok, ddq = finite_solution(qp)
         res = qp.results
         dyn = ctx.dyn
         tau = dyn.M @ ddq + dyn.nle
@@ -191,9 +190,3 @@ class SafetyQP:
             if sol.relaxed:
                 sol.ddq, sol.tau = ddq, dyn.M @ ddq + dyn.nle
         return sol
-
-    def _solved(self) -> tuple[bool, np.ndarray]:
-        """(whether ProxSuite solved the problem with a finite solution, that solution)."""
-        res = self.qp.results
-        x = np.array(res.x)  # res.x is a view of ProxSuite's own memory
-        return res.info.status == SOLVED and bool(np.isfinite(x).all()), x

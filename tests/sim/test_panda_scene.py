@@ -8,6 +8,7 @@ import pinocchio as pin
 import pytest
 
 from controller.quaternion import matrix_to_quat, quat_angle
+from sim import panda_scene, pose_checks
 from sim.panda_scene import build_scene
 
 
@@ -73,8 +74,6 @@ def test_gravity_terms_agree(scene, panda, robot_cfg):
 def test_the_table_top_is_written_alike_everywhere(scene, robot_cfg):
     """The simulated table's top (the compiled MuJoCo box), the workspace check's copy and the
     shipped robot.yaml's table barrier are the same plane."""
-    from sim import panda_scene, pose_checks
-
     model, g = scene.model, scene.table_geom_id
     top = model.geom_pos[g][2] + model.geom_size[g][2]
     assert top == pytest.approx(panda_scene.TABLE_TOP_Z, abs=1e-12)
