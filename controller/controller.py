@@ -24,7 +24,7 @@ from controller.constraints import (
 from controller.dynamics import RobotDynamics
 from controller.impedance import CartesianTarget, ImpedanceLaw
 from controller.interface import ObstacleState
-from controller.kernels import warm_up
+from controller.kernels import all_finite, warm_up
 from controller.link_distances import DistancePairs, LinkDistances
 from controller.path_timing import CartesianCommand, PathTiming
 from controller.pose_path import PosePath
@@ -127,7 +127,7 @@ class CartesianController:
         c = self.counters
         c.steps += 1
         t0 = time.perf_counter()
-        if not (np.isfinite(q).all() and np.isfinite(dq).all()):
+        if not (all_finite(q) and all_finite(dq)):
             c.numerical_faults += 1
             tau = np.zeros(7) if self.tau_prev is None else self.tau_prev.copy()
             return self._info(tau, None, np.inf, 0, True, {})
@@ -157,7 +157,7 @@ class CartesianController:
         window = self.torque_limit.bounds(self.tau_prev)
         fallback = active = relaxed = False
         reason = "non-finite"
-        if np.isfinite(tau_imp).all():
+        if all_finite(tau_imp):
             ctx = StepContext(dyn, self.tau_prev, obstacles, pairs, self.barrier_margin)
             sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric, self.force_infeasible)
             tau, active = sol.tau, sol.obstacle_active
@@ -166,11 +166,11 @@ class CartesianController:
         else:
             c.numerical_faults += 1
             fallback = True
-        if fallback or not np.isfinite(tau).all():
+        if fallback or not all_finite(tau):
             c.qp_fallbacks += 1
             c.fallback_reasons[reason] = c.fallback_reasons.get(reason, 0) + 1
             fallback = True
-            relaxed = relaxed and bool(np.isfinite(tau).all())
+            relaxed = relaxed and all_finite(tau)
             if relaxed:  # the barriers as nearly kept as the torque window allows
                 c.relaxed += 1
             else:

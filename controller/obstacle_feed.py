@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from controller.interface import ObstacleState
+from controller.kernels import valid_obstacles
 
 FAR = 1e3  # m: where an obstacle with no valid state yet is put (outside any influence distance)
 
@@ -26,10 +27,8 @@ class ObstacleFeed:
     def accept(self, obs: ObstacleState) -> ObstacleState:
         """`obs` itself when every obstacle is valid, else a copy with the invalid ones replaced
         by their last valid state."""
-        if (np.isfinite(obs.position).all() and np.isfinite(obs.velocity).all()
-                and np.isfinite(obs.acceleration).all() and (obs.radius > 0).all()
-                and np.isfinite(obs.radius).all()):  # fmt: skip
-            self._last = obs  # the common case, in five calls
+        if valid_obstacles(obs.position, obs.velocity, obs.acceleration, obs.radius):
+            self._last = obs  # the common case, in one compiled call
             return obs
         ok = (
             np.isfinite(obs.position).all(axis=1)

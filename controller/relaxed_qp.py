@@ -26,6 +26,7 @@ import numpy as np
 from proxsuite import proxqp
 
 from controller.constraints import INF
+from controller.kernels import all_finite
 
 SLACK_WEIGHT = 1e3  # rho relative to the largest diagonal entry of H (at 1e6 ProxSuite stalls)
 MAX_ITER = 200  # a rare step: more iterations than the strict QP's budget
@@ -102,4 +103,4 @@ def finite_solution(qp: proxqp.dense.QP) -> tuple[bool, np.ndarray]:
     a view of ProxSuite's own memory)."""
     res = qp.results
     x = np.array(res.x)
-    return res.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED and bool(np.isfinite(x).all()), x
+    return res.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED and all_finite(x), x

@@ -136,11 +136,19 @@ class Replanner:
                 for c, r in zip(obstacles.position, obstacles.radius, strict=True)]  # fmt: skip
 
     def obstacles_moved(self, obstacles: ObstacleState) -> bool:
-        """Whether any obstacle centre moved by more than `moved` since the last plan."""
+        """Whether any obstacle centre moved by more than `moved` since the last plan. In plain
+        floats: the real-time loop asks every cycle while no plan is in flight, and numpy's
+        norm of a few rows took 30-50 us of the cycle (np.linalg.norm's value bit for bit)."""
         last = self._planned_at
-        if last is None or last.shape != obstacles.position.shape:
+        now = obstacles.position
+        if last is None or last.shape != now.shape:
             return True
-        return bool(np.any(np.linalg.norm(obstacles.position - last, axis=1) > self.settings.moved))
+        moved = self.settings.moved
+        for (x, y, z), (x0, y0, z0) in zip(now.tolist(), last.tolist(), strict=True):
+            dx, dy, dz = x - x0, y - y0, z - z0
+            if math.sqrt(dx * dx + dy * dy + dz * dz) > moved:
+                return True
+        return False
 
     def remember(self, obstacles: ObstacleState) -> None:
         """Take the obstacles' centres as those of the last plan (`obstacles_moved` compares)."""

@@ -23,11 +23,16 @@ class MujocoPanda:
         self._obstacle_geom[scene.obstacle_geom_ids] = np.arange(len(scene.obstacle_geom_ids))
         for k, mid in enumerate(scene.obstacle_mocap_ids):
             self.data.mocap_pos[mid] = PARK_POSITION + [0, k, 0]
+        # the joints' entries of qpos and qvel, as slices where they are contiguous (a slice's
+        # copy costs a third of an index array's: read every control step)
+        self._qpos_at = _as_slice(np.asarray(scene.joint_qpos_adr))
+        self._qvel_at = _as_slice(np.asarray(scene.joint_dof_adr))
+        self._mocap_ids = np.asarray(scene.obstacle_mocap_ids, dtype=int)
 
     # RobotInterface -----------------------------------------------------------------------
     def read_joint_state(self) -> tuple[np.ndarray, np.ndarray]:
-        d, s = self.data, self.scene
-        return d.qpos[s.joint_qpos_adr].copy(), d.qvel[s.joint_dof_adr].copy()
+        d = self.data
+        return d.qpos[self._qpos_at].copy(), d.qvel[self._qvel_at].copy()
 
     def write_torque(self, tau: np.ndarray) -> None:
         self.data.ctrl[:7] = tau
@@ -44,11 +49,11 @@ class MujocoPanda:
 
     def set_obstacles(self, obs: ObstacleState) -> None:
         """Place the mocap spheres (the world moves them; the robot perceives them)."""
-        n_slots = len(self.scene.obstacle_mocap_ids)
-        if len(obs) > n_slots:
-            raise ValueError(f"scene has {n_slots} obstacle slots, got {len(obs)} obstacles")
-        for k in range(len(obs)):
-            self.data.mocap_pos[self.scene.obstacle_mocap_ids[k]] = obs.position[k]
+        n_slots, k = len(self._mocap_ids), len(obs)
+        if k > n_slots:
+            raise ValueError(f"scene has {n_slots} obstacle slots, got {k} obstacles")
+        if k:
+            self.data.mocap_pos[self._mocap_ids[:k]] = obs.position
         self._obstacles = obs
 
     def step(self) -> None:
@@ -123,3 +128,10 @@ class MujocoPanda:
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, self.data.site_xmat[sid])
         return self.data.site_xpos[sid].copy(), quat
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """`index` as the slice it equals when its entries are consecutive, else itself."""
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index

@@ -104,3 +104,25 @@ def test_no_replan_near_the_goal_or_for_still_obstacles(grasp):
     assert not rp.obstacles_moved(obs)
     assert rp.obstacles_moved(obstacle([0.2, 0.5, 0.61]))
     assert rp.replan(path.length - 0.01, 0.0, obs) is None
+
+
+def test_obstacles_moved_is_numpys_norm_against_the_threshold(grasp):
+    """The plain-float check answers as np.linalg.norm(now - last, axis=1) > moved does, also
+    for moves within rounding of the threshold and for any one of several obstacles."""
+    planner, _, goal, limits = grasp
+    rp = Replanner(planner, goal, limits)
+    moved = rp.settings.moved
+    rng = np.random.default_rng(0)
+    for trial in range(2000):
+        k = 1 + trial % 4
+        last = ObstacleState(rng.uniform(-1, 1, (k, 3)), np.zeros((k, 3)), np.zeros((k, 3)),
+                             np.full(k, 0.04))  # fmt: skip
+        rp.remember(last)
+        u = rng.normal(size=(k, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        step = moved * (1.0 + rng.choice([-1e-15, 0.0, 1e-15, -0.5, 0.5], size=(k, 1)))
+        now = ObstacleState(last.position + step * u, last.velocity, last.acceleration,
+                            last.radius)  # fmt: skip
+        expected = bool(np.any(np.linalg.norm(now.position - last.position, axis=1) > moved))
+        assert rp.obstacles_moved(now) == expected, trial
+    assert rp.obstacles_moved(obstacle([0.0, 0.0, 0.0]))  # another number of obstacles

@@ -1,0 +1,35 @@
+"""The compiled checks of the control step against the numpy expressions they replace."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from controller.kernels import all_finite, valid_obstacles
+
+BAD = (np.nan, np.inf, -np.inf)
+
+
+def test_all_finite_is_numpys_isfinite_all():
+    rng = np.random.default_rng(0)
+    for trial in range(500):
+        shape = [(7,), (4, 3), (0,), (2, 3, 2)][trial % 4]
+        a = rng.normal(size=shape)
+        if a.size and trial % 3:
+            a.flat[rng.integers(a.size)] = BAD[trial % 3]
+        assert all_finite(a) == bool(np.isfinite(a).all()), (trial, a)
+
+
+def test_valid_obstacles_is_the_feeds_five_numpy_checks():
+    rng = np.random.default_rng(1)
+    for trial in range(500):
+        k = 1 + trial % 5
+        p, v, a = (rng.normal(size=(k, 3)) for _ in range(3))
+        r = rng.uniform(0.01, 0.1, k)
+        which = trial % 6
+        if which < 3:
+            (p, v, a)[which][rng.integers(k), rng.integers(3)] = BAD[trial % 3]
+        elif which == 3:
+            r[rng.integers(k)] = [0.0, -0.02, np.nan][trial % 3]
+        expected = bool(np.isfinite(p).all() and np.isfinite(v).all() and np.isfinite(a).all()
+                        and (r > 0).all() and np.isfinite(r).all())  # fmt: skip
+        assert valid_obstacles(p, v, a, r) == expected, trial
