@@ -11,6 +11,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
+from controller.spline_kernels import continuous_signs
+
 Array = NDArray[np.float64]
 
 ZERO_NORM = 1e-12  # a norm at or under this is no rotation (quat_normalize, quat_angle)
@@ -158,9 +160,7 @@ def quat_make_continuous(q: ArrayLike) -> Array:
         raise ValueError(f"expected an (N, 4) array of quaternions, got shape {q.shape}")
     if len(q) < 2:
         return q
-    flips = np.sum(q[1:] * q[:-1], axis=1) < 0.0
-    sign = np.concatenate([[1.0], np.where(np.cumsum(flips) % 2 == 1, -1.0, 1.0)])
-    return q * sign[:, None]
+    return continuous_signs(np.ascontiguousarray(q))  # compiled: 99 us in numpy (200 rows)
 
 
 def quat_error_rotvec(q_target: ArrayLike, q: ArrayLike) -> Array:

@@ -21,13 +21,10 @@ import numpy as np
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import (
-    quat_conjugate,
-    quat_from_rotvec,
     quat_make_continuous,
-    quat_multiply,
-    quat_to_rotvec,
 )
 from controller.robot_config import TimingLimits
+from controller.spline_kernels import turn_rows
 from controller.spline_kernels import warm_up as warm_up_splines
 from planner.ambient import Sphere
 from planner.geodesic import Geodesic, GeodesicPlanner, PlanningError
@@ -72,10 +69,31 @@ def _aligned(q: np.ndarray, ref: np.ndarray) -> np.ndarray:
     return q * sign
 
 
+def rotation_between(q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
+    """(3,) the world-frame rotation vector from unit quaternion q_from to q_to (either sign):
+    quat_to_rotvec(quat_multiply(_aligned(q_to, q_from), quat_conjugate(q_from))) to the last
+    bit, in plain floats (a re-plan asks once or twice; numpy's two dozen calls took 150 us)."""
+    aw, ax, ay, az = q_to.tolist()
+    bw, bx, by, bz = q_from.tolist()
+    if ((aw * bw + ax * bx) + ay * by) + az * bz < 0:
+        aw, ax, ay, az = -aw, -ax, -ay, -az
+    bx, by, bz = -bx, -by, -bz  # the conjugate
+    w = aw * bw - ax * bx - ay * by - az * bz
+    x = aw * bx + ax * bw + ay * bz - az * by
+    y = aw * by - ax * bz + ay * bw + az * bx
+    z = aw * bz + ax * by - ay * bx + az * bw
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    s = math.sqrt((x * x + y * y) + z * z)
+    angle = 2.0 * float(np.arctan2(s, w))  # numpy's arctan2: libm's differs in the last bit
+    scale = angle / max(s, 1e-300) if s > 1e-9 else 2.0 / max(w, 1e-300)
+    return np.array([x * scale, y * scale, z * scale])
+
+
 def _turned(q: np.ndarray, q_from: np.ndarray, q_to: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Rows q turned by the share w of the rotation from q_from to q_to (world frame)."""
-    r = quat_to_rotvec(quat_multiply(_aligned(q_to, q_from), quat_conjugate(q_from)))
-    return quat_multiply(quat_from_rotvec(w[:, None] * r[None]), q)
+    """Rows q turned by the share w of the rotation from q_from to q_to (world frame):
+    quat_multiply(quat_from_rotvec(w[:, None] * r[None]), q), compiled (spline_kernels)."""
+    return turn_rows(q, rotation_between(q_from, q_to), w)
 
 
 def blend_ends(

@@ -2,7 +2,8 @@
 scaled arc length s (position, quaternion components, scipy's piecewise-polynomial layout), its
 coefficients and its kinematics. Building a re-planned path is otherwise dozens of small numpy
 operations per spline (measured here: 6.8 ms of a 73-sample path), and scipy's CubicSpline took
-0.7-0.8 ms a call more, mostly its input handling.
+0.7-0.8 ms a call more, mostly its input handling. And the re-planner's turning of a geodesic's
+samples onto the goal orientation (`turn_rows`: 539 us in numpy for 200 samples).
 
 The kinematics are those of `PosePath.evaluate`, at s_dot = 1: with Q the un-normalised
 quaternion part, omega_s = 2 vec(Q' conj(Q)) / |Q|^2 and
@@ -254,6 +255,46 @@ def window_min(a, end):
     return out
 
 
+@njit(cache=True)
+def continuous_signs(q):
+    """(N, 4): the rows of q with their signs flipped so that consecutive rows have a
+    non-negative dot (controller.quaternion.quat_make_continuous: a row flips where the dot of
+    the original rows q[i - 1] and q[i] is negative, counted along the sequence)."""
+    out = q.copy()
+    sign = 1.0
+    for i in range(1, q.shape[0]):
+        d = q[i, 0] * q[i - 1, 0] + q[i, 1] * q[i - 1, 1]
+        d = d + q[i, 2] * q[i - 1, 2]
+        d = d + q[i, 3] * q[i - 1, 3]
+        if d < 0.0:
+            sign = -sign
+        for j in range(4):
+            out[i, j] = q[i, j] * sign
+    return out
+
+
+@njit(cache=True)
+def turn_rows(q, r, w):
+    """(N, 4): each row q[i] turned by the share w[i] of the rotation vector r (world frame),
+    exp(w[i] r) * q[i] (controller.quaternion's quat_from_rotvec and quat_multiply, the same
+    series near zero); a row with w[i] == 0 is q[i] as it is."""
+    out = q.copy()
+    for i in range(q.shape[0]):
+        if w[i] == 0.0:
+            continue
+        rx, ry, rz = w[i] * r[0], w[i] * r[1], w[i] * r[2]
+        angle = math.sqrt(rx * rx + ry * ry + rz * rz)
+        half = 0.5 * angle
+        k = math.sin(half) / angle if angle > 1e-8 else 0.5 - angle * angle / 48.0
+        aw, ax, ay, az = math.cos(half), rx * k, ry * k, rz * k
+        bw, bx, by, bz = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        out[i, 0] = aw * bw - ax * bx - ay * by - az * bz
+        out[i, 1] = aw * bx + ax * bw + ay * bz - az * by
+        out[i, 2] = aw * by - ax * bz + ay * bw + az * bx
+        out[i, 3] = aw * bz + ax * by - ay * bx + az * bw
+    return out
+
+
 def warm_up() -> None:
     """Compile (or load from numba's cache) the kernels now."""
     x = np.array([0.0, 1.0])
@@ -268,3 +309,5 @@ def warm_up() -> None:
     coef = np.ascontiguousarray(c.transpose(1, 0, 2))
     coef.flags.writeable = False  # as a PosePath holds it (numba types read-only arrays apart)
     spline_poses(np.zeros(1), np.ones(1), np.zeros(1), np.array([[0, 1]]), coef)
+    turn_rows(np.array([[1.0, 0, 0, 0]]), np.zeros(3), np.ones(1))
+    continuous_signs(np.array([[1.0, 0, 0, 0], [-1.0, 0, 0, 0]]))

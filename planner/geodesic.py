@@ -218,13 +218,8 @@ class GeodesicPlanner:
         targets = np.concatenate([n for n, _ in links[1:]])
         target_cost = np.concatenate([c for _, c in links[1:]])
         groups = np.repeat(np.arange(len(mine)), [len(n) for n, _ in links[1:]])
-        labels = g.components()
-        if (
-            labels is not None
-            and not np.intersect1d(
-                labels[sources[np.isfinite(source_cost)]], labels[targets[np.isfinite(target_cost)]]
-            ).size
-        ):  # walled off by the hard mode's cut: no search needed to tell
+        if not g.connects(sources[np.isfinite(source_cost)], targets[np.isfinite(target_cost)]):
+            # walled off by the hard mode's cut: no search needed to tell
             return np.empty(0, dtype=np.int64), np.inf, int(mine[0])
         path, length, exit_k = astar(g.indptr, g.indices, g.weights, g.landmarks, sources,
                                      source_cost, targets, target_cost, groups, bound)  # fmt: skip

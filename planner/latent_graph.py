@@ -32,7 +32,7 @@ from planner.ambient import Sphere, sphere_arrays
 from planner.curve_length import embedding_parts, pair_lengths
 from planner.curve_refine import refine_curve
 from planner.decoded_field import decode_on_field, greedy_shortcut, straight_lengths
-from planner.graph_search import component_labels, landmark_distances
+from planner.graph_search import landmark_distances, reachable
 from planner.numpy_vae import Decoded, NumpyVAE
 from planner.reweight import hard_cut, reweight_edges
 
@@ -108,7 +108,6 @@ class LatentGraph:
                          np.empty(E, dtype=bool))  # fmt: skip
         self._cut: np.ndarray | None = None  # edges cut by the hard mode (weight inf)
         self._cut_weights = np.empty(0)  # and the weights the obstacles' metric gave them
-        self._labels: np.ndarray | None = None  # the cut graph's components (components)
         self.spheres: tuple[Sphere, ...] = ()
         self.keep_out: float | None = None  # hard mode: the clearance kept beyond each radius
         # obstacles only lengthen edges: obstacle-free distances bound the search from below
@@ -116,7 +115,7 @@ class LatentGraph:
         # load (or compile) the re-weighting and cutting kernels now; clearing restores the
         # obstacle-free weights bit for bit
         self.set_obstacles((Sphere(tuple(d.mu[0]), 1e-6, 1.0),), hard=True)
-        self.components()
+        self.connects(np.zeros(1, dtype=np.int64), np.ones(1, dtype=np.int64))
         self.set_obstacles(())
         self.interpolate(self.nodes[:1])  # and the field's kernels
         self.straight_lengths(self.nodes[:1], self.nodes[1:2])
@@ -165,7 +164,6 @@ class LatentGraph:
         CUT_FACTOR x clearance of a centre, so that the smooth curve between them keeps it too
         (GeodesicPlanner checks)."""
         check_obstacles(spheres, clearance, self.vae.position_dim)
-        self._labels = None  # the components of the cut graph, when a search first asks
         if not hard and self._cut is not None and tuple(spheres) == self.spheres:
             # the same spheres, soft (a re-plan the hard mode walled off): the cut edges get
             # back the weights the metric gave them, bit for bit those of a full re-weighting
@@ -200,16 +198,14 @@ class LatentGraph:
         self.keep_out = float(clearance) if hard else None
         return int(written)
 
-    def components(self) -> np.ndarray | None:
-        """(n,) the connected component of each node, over the edges of finite weight, in the
-        hard mode (computed on first use after set_obstacles); None otherwise: every edge is
-        finite, the graph is connected. A search between components cannot succeed, and would
-        settle every node it can reach before it gives up (6-8 ms on the pour graph)."""
+    def connects(self, sources: np.ndarray, targets: np.ndarray) -> bool:
+        """Whether a path of finite edges joins some node of `sources` to some node of `targets`
+        (always, outside the hard mode: every edge is finite and the graph connected). A search
+        between nodes the cut has walled off from each other cannot succeed, and would settle
+        every node it can reach before it gives up (6-8 ms on the pour graph)."""
         if self._cut is None:
-            return None
-        if self._labels is None:
-            self._labels = component_labels(self.indptr, self.indices, self.weights)
-        return self._labels
+            return True
+        return bool(reachable(self.indptr, self.indices, self.weights, sources, targets))
 
     def own_pages(self) -> None:
         """Write every page of the arrays that re-weighting writes, unchanged: in a forked

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from controller.interface import ObstacleState
-from controller.quaternion import quat_angle
-from controller.replanner import Replanner, ReplanSettings, fade
+from controller.quaternion import quat_angle, quat_conjugate, quat_multiply, quat_to_rotvec
+from controller.replanner import Replanner, ReplanSettings, fade, rotation_between
 from controller.robot_config import load_robot_config
 from model.checkpoint import load_checkpoint
 from model.dataset import load_dataset
@@ -46,6 +46,19 @@ def test_fade_is_a_flat_step():
     f = fade(u)
     assert f[0] == 0 and f[-1] == 1 and np.all(np.diff(f) >= 0)
     assert fade(np.array([0.5]))[0] == pytest.approx(0.5)
+
+
+def test_rotation_between_is_the_numpy_composition_to_the_last_bit():
+    rng = np.random.default_rng(0)
+    for trial in range(3000):
+        a = rng.normal(size=4)
+        a /= np.linalg.norm(a)
+        near = a + rng.normal(size=4) * 10.0 ** rng.uniform(-12, 0)
+        b = near if trial % 2 else rng.normal(size=4)
+        b = -a if trial % 7 == 0 else b / np.linalg.norm(b)
+        aligned = b if np.sum(b * a) >= 0 else -b
+        expected = quat_to_rotvec(quat_multiply(aligned, quat_conjugate(a)))
+        assert np.array_equal(rotation_between(a, b), expected), trial
 
 
 def test_first_path_starts_and_ends_at_the_poses(grasp):

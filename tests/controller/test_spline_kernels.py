@@ -11,9 +11,11 @@ from scipy.interpolate import CubicSpline
 
 from controller.quaternion import quat_from_rotvec, quat_multiply
 from controller.spline_kernels import (
+    continuous_signs,
     cubic_spline_coefficients,
     spline_arc_length,
     spline_grid,
+    turn_rows,
     window_min,
 )
 
@@ -161,3 +163,34 @@ def test_window_min_is_the_minimum_over_each_window() -> None:
     a[[5, 300]] = np.nan  # NaN wins, as in np.minimum
     want = np.array([a[i : k + 1].min() for i, k in enumerate(end)])
     assert np.array_equal(window_min(a, end), want, equal_nan=True)
+
+
+def test_turn_rows_is_the_numpy_rotation_to_the_last_bit():
+    """exp(w_i r) * q_i as quat_from_rotvec and quat_multiply give it, rows with w_i = 0 kept."""
+    rng = np.random.default_rng(3)
+    for trial in range(300):
+        n = 1 + trial % 250
+        q = rng.normal(size=(n, 4))
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        r = rng.normal(size=3) * 10.0 ** rng.uniform(-10, 0.5)
+        w = np.clip(rng.uniform(-0.5, 1.5, n), 0.0, 1.0)
+        expected = quat_multiply(quat_from_rotvec(w[:, None] * r[None]), q)
+        got = turn_rows(q, r, w)
+        assert np.array_equal(got[w > 0], expected[w > 0]), trial
+        assert np.array_equal(got[w == 0], q[w == 0]), trial
+
+
+def test_continuous_signs_is_the_numpy_sign_walk_to_the_last_bit():
+    """The rows flipped where the running parity of negative consecutive dots is odd (the numpy
+    formula quat_make_continuous had), signed zeros included."""
+    rng = np.random.default_rng(4)
+    for trial in range(300):
+        q = rng.normal(size=(2 + trial % 200, 4))
+        if trial % 3 == 0:
+            q[:, 0] = -0.0
+        flips = np.sum(q[1:] * q[:-1], axis=1) < 0.0
+        sign = np.concatenate([[1.0], np.where(np.cumsum(flips) % 2 == 1, -1.0, 1.0)])
+        expected = q * sign[:, None]
+        got = continuous_signs(q)
+        assert np.array_equal(got, expected)
+        assert np.array_equal(np.signbit(got), np.signbit(expected))

@@ -216,22 +216,29 @@ def test_soft_after_hard_restores_the_metric_weights_bit_for_bit(pour_graph):
     g.set_obstacles([])
 
 
-def test_components_are_scipys_connected_components(pour_graph):
-    """The hard mode's component labels partition the nodes as scipy's connected_components
-    does on the finite edges; a sphere across the data splits the graph."""
+def test_connects_is_scipys_connected_components(pour_graph):
+    """Whether the hard mode's cut walls two sets of nodes off from each other, as scipy's
+    connected_components of the finite edges says, for blocks of nodes anywhere; a sphere
+    across the data splits the graph, so both answers occur."""
     g = pour_graph
-    assert g.components() is None  # no cut: one component
+    assert g.connects(np.array([0]), np.array([len(g.nodes) - 1]))  # no cut: connected
     centre = np.median(g.decoded.mu, axis=0)
     g.set_obstacles([Sphere(tuple(centre), 0.12, 20.0)], hard=True, clearance=0.01)
-    labels = g.components()
     finite = np.isfinite(g.weights)
     rows = np.repeat(np.arange(len(g.nodes)), np.diff(g.indptr))
     adj = csr_matrix((np.ones(finite.sum()), (rows[finite], g.indices[finite])),
                      shape=(len(g.nodes),) * 2)  # fmt: skip
-    count, expected = connected_components(adj, directed=False)
-    assert count > 1 and labels.max() + 1 == count
-    # the same partition: each label maps to one scipy label and back
-    pairs = np.unique(np.stack([labels, expected], 1), axis=0)
-    assert len(pairs) == count
+    count, labels = connected_components(adj, directed=False)
+    assert count > 1
+    rng = np.random.default_rng(0)
+    answers = []
+    for _ in range(300):
+        a = g.block_around(g.nodes[rng.integers(len(g.nodes))])
+        b = np.concatenate([g.block_around(g.nodes[rng.integers(len(g.nodes))]) for _ in range(2)])
+        expected = bool(np.intersect1d(labels[a], labels[b]).size)
+        assert g.connects(a, b) == expected
+        assert g.connects(b, a) == expected
+        answers.append(expected)
+    assert any(answers) and not all(answers)
+    assert not g.connects(np.zeros(0, dtype=np.int64), np.arange(9))
     g.set_obstacles([])
-    assert g.components() is None
