@@ -15,6 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from controller.kernels import all_finite
 from controller.quaternion import (
     ZERO_NORM,
     quat_conjugate,
@@ -26,11 +27,15 @@ from controller.quaternion import (
 from controller.robot_config import TimingLimits
 from controller.spline_kernels import (
     cubic_spline_coefficients,
+    first_nonfinite_row,
+    lookahead_min,
+    speed_caps,
     spline_arc_length,
     spline_grid,
     spline_poses,
     step_parts,
-    window_min,
+    strictly_increasing,
+    unit_rows,
 )
 
 Array = NDArray[np.float64]
@@ -45,29 +50,28 @@ _NEAR_D2 = 1e-6  # (1 mm)^2: a projection from a guess this close to the path is
 
 # ----------------------------------------------------------------------------- validation
 def _validate_positions(p: ArrayLike, name: str) -> Array:
-    p = np.array(p, dtype=float)
+    p = np.array(p, dtype=float, order="C")  # C order: the kernels are compiled for it
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"{name} must have shape (N, 3), got {p.shape}")
-    bad = np.flatnonzero(~np.all(np.isfinite(p), axis=1))
-    if bad.size:
-        raise ValueError(f"{name} row {bad[0]} is not finite")
+    bad = first_nonfinite_row(p)
+    if bad >= 0:
+        raise ValueError(f"{name} row {bad} is not finite")
     return p
 
 
 def _validate_quats(q: ArrayLike, name: str) -> Array:
-    q = np.array(q, dtype=float)
+    q = np.array(q, dtype=float, order="C")
     if q.ndim != 2 or q.shape[1] != 4:
         raise ValueError(f"{name} must have shape (N, 4), got {q.shape}")
-    bad = np.flatnonzero(~np.all(np.isfinite(q), axis=1))
-    if bad.size:
-        raise ValueError(f"{name} row {bad[0]} is not finite")
-    n = np.linalg.norm(q, axis=1)
-    bad = np.flatnonzero(np.abs(n - 1.0) > UNIT_TOLERANCE)
-    if bad.size:
+    bad = first_nonfinite_row(q)
+    if bad >= 0:
+        raise ValueError(f"{name} row {bad} is not finite")
+    unit, bad, norm = unit_rows(q, UNIT_TOLERANCE)
+    if bad >= 0:
         raise ValueError(
-            f"{name} row {bad[0]} has norm {n[bad[0]]:.6g}: not a unit quaternion (w, x, y, z)"
+            f"{name} row {bad} has norm {norm:.6g}: not a unit quaternion (w, x, y, z)"
         )
-    return q / n[:, None]
+    return unit
 
 
 def _scaled_steps(p: Array, q: Array, rho: float) -> Array:
@@ -102,12 +106,12 @@ def _fit(s: Array, X: Array, start_tangent: ArrayLike | None) -> tuple[Array, Ar
     re-planned path's spline, where scipy's time is its input handling."""
     if len(s) < 2 or X.shape != (len(s), 7):
         raise ValueError(f"a spline piece needs s (n,) and X (n, 7), n >= 2; got {X.shape}")
-    if not np.all(s[1:] > s[:-1]):
+    if not strictly_increasing(s):
         raise ValueError("s must be strictly increasing")
     if start_tangent is None:
         return s, cubic_spline_coefficients(s, X, _FREE_START, False)
     d = np.asarray(start_tangent, dtype=float)
-    if d.shape != (7,) or not np.all(np.isfinite(d)):
+    if d.shape != (7,) or not all_finite(d):
         raise ValueError(f"start_tangent must be 7 finite numbers, got shape {d.shape}")
     return s, cubic_spline_coefficients(s, X, d, True)
 
@@ -297,20 +301,12 @@ class PosePath:
         for k, (x, c) in enumerate(self._splines):
             g, p, q, sp, sw, cp, cw = spline_grid(x, c, _GRID_PER_INTERVAL)
             max_dp, max_ws = max(max_dp, sp.max()), max(max_ws, sw.max())
-            with np.errstate(divide="ignore"):
-                cap = np.minimum.reduce(
-                    [
-                        np.full_like(g, lim.max_linear_velocity),
-                        lim.max_linear_velocity / sp,
-                        lim.max_angular_velocity / sw,
-                        np.sqrt(an_lin / cp),
-                        np.sqrt(an_ang / cw),
-                    ]
-                )
+            cap = speed_caps(sp, sw, cp, cw, lim.max_linear_velocity, lim.max_angular_velocity,
+                             an_lin, an_ang)  # fmt: skip
             start = sum(len(a) for a in grids)
             piece_grid.append((start, start + len(g)))
             grids.append(g)
-            caps.append(np.maximum(cap, 1e-4))
+            caps.append(cap)
             pos.append(p)
             quat.append(q)
             piece_of.append(np.full(len(g), k))
@@ -321,11 +317,7 @@ class PosePath:
         a_t = self._tangential_acc
         self._lookahead = 1.1 * _braking_distance(lim.max_linear_velocity, a_t, a_t, lim.max_jerk)
         self._lookahead += 0.002
-        win = []
-        for g, cap in zip(grids, caps, strict=True):
-            nxt = np.concatenate([g[1:], g[-1:]])
-            end = np.searchsorted(g, nxt + self._lookahead, side="left")
-            win.append(window_min(cap, np.minimum(end, len(g) - 1)))
+        win = [lookahead_min(g, cap, self._lookahead) for g, cap in zip(grids, caps, strict=True)]
         self._grid_s = np.concatenate(grids)
         self._grid_s_list = self._grid_s.tolist()
         self._grid_cap = np.concatenate(caps)

@@ -256,6 +256,81 @@ def window_min(a, end):
 
 
 @njit(cache=True)
+def strictly_increasing(s):
+    """np.all(s[1:] > s[:-1]) (False where a NaN is)."""
+    for i in range(1, s.shape[0]):  # noqa: SIM110 (numba compiles loops, not generators)
+        if not s[i] > s[i - 1]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def first_nonfinite_row(a):
+    """The index of the first row of a (n, m) holding a NaN or an inf, -1 if none."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            if not np.isfinite(a[i, j]):
+                return i
+    return -1
+
+
+@njit(cache=True, error_model="numpy")  # a zero row gives NaN (and is reported), as in numpy
+def unit_rows(q, tolerance):
+    """(q with each row divided by its norm, the index of the first row whose norm is off 1 by
+    more than `tolerance` or -1, that norm): np.linalg.norm(q, axis=1) and q / n[:, None] to the
+    last bit, for finite rows of 4."""
+    n = q.shape[0]
+    out = np.empty_like(q)
+    bad, bad_norm = -1, 1.0
+    for i in range(n):
+        s = q[i, 0] * q[i, 0] + q[i, 1] * q[i, 1]
+        s = s + q[i, 2] * q[i, 2]
+        s = s + q[i, 3] * q[i, 3]
+        norm = math.sqrt(s)
+        if bad < 0 and abs(norm - 1.0) > tolerance:
+            bad, bad_norm = i, norm
+        for j in range(4):
+            out[i, j] = q[i, j] / norm
+    return out, bad, bad_norm
+
+
+@njit(cache=True, error_model="numpy")  # x / 0 is inf (or NaN), as in numpy
+def speed_caps(sp, sw, cp, cw, v_lin, v_ang, an_lin, an_ang):
+    """(n,) the path speed cap at each grid point: the smallest of v_lin, v_lin / |p'|,
+    v_ang / |omega_s|, sqrt(an_lin / |p''|) and sqrt(an_ang / |omega_s'|), at least 1e-4; NaN
+    winning as in np.minimum and np.maximum (PosePath._build_grid's numpy formula, bit for bit)."""
+    n = sp.shape[0]
+    out = np.empty(n)
+    for k in range(n):
+        a = v_lin / sp[k]
+        b = v_ang / sw[k]
+        c = np.sqrt(an_lin / cp[k])
+        d = np.sqrt(an_ang / cw[k])
+        if a != a or b != b or c != c or d != d or v_lin != v_lin:
+            out[k] = np.nan
+            continue
+        m = min(v_lin, a, b, c, d)
+        out[k] = m if m > 1e-4 else 1e-4
+    return out
+
+
+@njit(cache=True)
+def lookahead_min(g, cap, lookahead):
+    """(n,) the smallest cap from grid point i to the last grid point before the next point's
+    s plus `lookahead` (g sorted; np.searchsorted(g, g[i + 1] + lookahead) clipped to the last
+    point, then window_min): the cap over the braking distance ahead of each point."""
+    n = g.shape[0]
+    end = np.empty(n, dtype=np.int64)
+    j = 0
+    for i in range(n):
+        v = (g[i + 1] if i < n - 1 else g[n - 1]) + lookahead
+        while j < n and g[j] < v:
+            j += 1
+        end[i] = j if j < n - 1 else n - 1
+    return window_min(cap, end)
+
+
+@njit(cache=True)
 def continuous_signs(q):
     """(N, 4): the rows of q with their signs flipped so that consecutive rows have a
     non-negative dot (controller.quaternion.quat_make_continuous: a row flips where the dot of
@@ -311,3 +386,8 @@ def warm_up() -> None:
     spline_poses(np.zeros(1), np.ones(1), np.zeros(1), np.array([[0, 1]]), coef)
     turn_rows(np.array([[1.0, 0, 0, 0]]), np.zeros(3), np.ones(1))
     continuous_signs(np.array([[1.0, 0, 0, 0], [-1.0, 0, 0, 0]]))
+    speed_caps(x, x, x, x, 1.0, 1.0, 1.0, 1.0)
+    first_nonfinite_row(np.zeros((1, 3)))
+    strictly_increasing(x)
+    unit_rows(np.array([[1.0, 0, 0, 0]]), 1e-3)
+    lookahead_min(x, x, 0.1)

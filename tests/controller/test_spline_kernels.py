@@ -13,9 +13,14 @@ from controller.quaternion import quat_from_rotvec, quat_multiply
 from controller.spline_kernels import (
     continuous_signs,
     cubic_spline_coefficients,
+    first_nonfinite_row,
+    lookahead_min,
+    speed_caps,
     spline_arc_length,
     spline_grid,
+    strictly_increasing,
     turn_rows,
+    unit_rows,
     window_min,
 )
 
@@ -194,3 +199,57 @@ def test_continuous_signs_is_the_numpy_sign_walk_to_the_last_bit():
         got = continuous_signs(q)
         assert np.array_equal(got, expected)
         assert np.array_equal(np.signbit(got), np.signbit(expected))
+
+
+def test_speed_caps_and_lookahead_are_the_numpy_formulas_to_the_last_bit():
+    """The grid's speed cap (zeros in the derivatives giving inf, NaN winning) and its minimum
+    over the look-ahead window, against the numpy expressions PosePath._build_grid had."""
+    rng = np.random.default_rng(5)
+    for trial in range(300):
+        n = 2 + trial % 300
+        sp, sw, cp, cw = (np.abs(rng.normal(size=n)) * 10.0 ** rng.uniform(-3, 2) for _ in range(4))
+        for a in (sp, sw, cp, cw):
+            a[rng.random(n) < 0.05] = 0.0
+        if trial % 10 == 0:
+            cw[rng.integers(n)] = np.nan
+        v_lin, v_ang, an_lin, an_ang = rng.uniform(0.05, 2.0, 4)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cap = np.minimum.reduce([np.full_like(sp, v_lin), v_lin / sp, v_ang / sw,
+                                     np.sqrt(an_lin / cp), np.sqrt(an_ang / cw)])  # fmt: skip
+        expected = np.maximum(cap, 1e-4)
+        got = speed_caps(sp, sw, cp, cw, v_lin, v_ang, an_lin, an_ang)
+        assert np.array_equal(got, expected, equal_nan=True), trial
+        g = np.cumsum(rng.uniform(0.0, 0.01, n)) * (rng.random(n) > 0.05)  # repeats too
+        g = np.maximum.accumulate(g)
+        ahead = rng.uniform(0.0, 0.05)
+        end = np.searchsorted(g, np.concatenate([g[1:], g[-1:]]) + ahead, side="left")
+        expected = window_min(got, np.minimum(end, n - 1))
+        assert np.array_equal(lookahead_min(g, got, ahead), expected, equal_nan=True), trial
+
+
+def test_path_input_checks_are_the_numpy_checks():
+    """The validation kernels of PosePath's inputs against the numpy expressions they replace:
+    the first non-finite row, the unit rows (to the last bit) and the first norm off 1, and
+    strictly increasing knots."""
+    rng = np.random.default_rng(6)
+    for trial in range(500):
+        n = 1 + trial % 200
+        q = rng.normal(size=(n, 4))
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        q *= 1.0 + rng.normal(size=(n, 1)) * 10.0 ** rng.uniform(-6, -2)
+        if trial % 4 == 0:
+            q[rng.integers(n), rng.integers(4)] = np.nan
+        e = np.flatnonzero(~np.all(np.isfinite(q), axis=1))
+        assert first_nonfinite_row(q) == (e[0] if e.size else -1)
+        if e.size:
+            continue
+        norm = np.linalg.norm(q, axis=1)
+        off = np.flatnonzero(np.abs(norm - 1.0) > 1e-3)
+        unit, bad, bad_norm = unit_rows(q, 1e-3)
+        assert np.array_equal(unit, q / norm[:, None])
+        assert bad == (off[0] if off.size else -1)
+        assert bad < 0 or bad_norm == norm[bad]
+        s = np.cumsum(rng.uniform(0.0, 1.0, n + 1))
+        if trial % 3 == 0:
+            s[rng.integers(n + 1)] = s[0]
+        assert strictly_increasing(s) == bool(np.all(s[1:] > s[:-1]))
