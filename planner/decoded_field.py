@@ -95,6 +95,8 @@ def _segment_length(field, m, lo, scale, P, Q, a, b, spacing, centres, sq, eta, 
             for j in range(P):
                 d2 += (cur[j] - centres[k, j]) ** 2
             blocked = blocked or d2 < reach2[k]
+        if blocked:  # inf whatever the rest: no need to decode it
+            return np.inf
         if t > 0:
             pos, ori = 0.0, 0.0
             for j in range(2 * P):
@@ -111,7 +113,7 @@ def _segment_length(field, m, lo, scale, P, Q, a, b, spacing, centres, sq, eta, 
             if total > limit:
                 break
         prev[:] = cur
-    return np.inf if blocked else total
+    return total
 
 
 @njit(cache=True)
