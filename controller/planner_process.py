@@ -3,8 +3,12 @@
 The control side writes a request (the id of the path it tracks, the command's arc length and
 speed on it, the obstacles' centres and radii) into a small shared control block and bumps a
 counter; the planner process, waiting on its own core, sees it, plans, pickles its PlanAnswer
-(some 60 kB) into a shared answer block and bumps the answer counter, which the loop reads
-between control steps. Both blocks are mapped before the fork; at most one request is in flight.
+(some 60 kB) into one of two shared answer blocks, writes the answer's few numbers (its path
+id, the path it is based on, its start and join arc lengths) into the control block and bumps
+the answer counter, which the loop reads between control steps. Both blocks are mapped before the
+fork; at most one request is in flight. From the numbers alone (`peek`) the loop can ask for the
+next plan at once and unpickle the answer (`fetch`) a cycle or two later, when it has the time:
+the planner works meanwhile, and the next answer goes into the other block.
 No system call on the control side: through a pipe, the request cost 117 us and the poll 17 us a
 step inside the loop (a wake-up of the other core on this VM), reading the answer from a socket
 160-200 us. The planner side joins each new geodesic onto the path the request names
@@ -24,6 +28,7 @@ import signal
 import time
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
+from typing import NamedTuple
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -48,48 +53,78 @@ class PlanAnswer:
     goal: np.ndarray | None = None  # a new leg's goal (request_leg): its path starts at rest
 
 
-ANSWER_BYTES = 4 << 20  # the shared block for answers (a 200-sample path pickles to ~60 kB)
+class AnswerNote(NamedTuple):
+    """An answer's numbers, in the control block beside it: enough to ask for the next plan
+    based on it before it is unpickled."""
+
+    seq: int  # the answer's number (its block: seq % 2)
+    path_id: int  # -1: no path; -2: not a PlanAnswer
+    based_on: int
+    start_s: float
+    join_s: float
+    piped: bool  # too large for a block: sent through the pipe
+    size: int  # bytes in the block
+
+
+ANSWER_BYTES = 2 << 20  # each of the two answer blocks (a 200-sample path pickles to ~60 kB)
 MAX_OBSTACLES = 64  # the request's room for obstacle centres and radii
 POLL_S = 0.0002  # the planner process looks at the request counter this often when idle
 # the shared control block: int64 counters, then float64 request fields
-_REQ_SEQ, _ANS_SEQ, _ANS_SIZE, _ANS_HOW = range(4)  # ints; _ANS_HOW 0: block, 1: pipe
+_REQ_SEQ, _ANS_SEQ, _ANS_SIZE, _ANS_HOW, _ANS_ID, _ANS_BASED = range(6)  # ints; _ANS_HOW 0:
+# block, 1: pipe; _ANS_ID: the answer's path id (-1: no path, -2: not a PlanAnswer)
+_ANS_START, _ANS_JOIN = 0, 1  # the answer's floats
 _KIND, _BASED_ON, _S, _S_DOT, _DELAY, _COUNT = range(6)  # floats, then goal, start, centres, radii
 _GOAL, _START = slice(6, 13), slice(13, 20)
 _CENTRES = slice(20, 20 + 3 * MAX_OBSTACLES)
 _RADII = slice(_CENTRES.stop, _CENTRES.stop + MAX_OBSTACLES)
 _PLAN, _LEG, _STOP = 1.0, 2.0, 3.0
 _INTS = 8
+_ANS_FLOATS = 2
 
 
 class _Shared:
-    """The control block (counters and the current request) and the answer block, both mapped
-    before the fork, so that asking and answering need no system call: the control side writes
-    a request's fields and then bumps the request counter; the planner side, waiting on its own
-    core, sees the counter change. (Plain stores, in order: x86's memory model keeps them so.)"""
+    """The control block (counters, the current request and the last answer's numbers) and the
+    two answer blocks, all mapped before the fork, so that asking and answering need no system
+    call: the control side writes a request's fields and then bumps the request counter; the
+    planner side, waiting on its own core, sees the counter change; answer k goes into block
+    k % 2, its numbers and then the answer counter into the control block. (Plain stores, in
+    order: x86's memory model keeps them so.)"""
 
     def __init__(self) -> None:
-        self.control = mmap.mmap(-1, 8 * (_INTS + _RADII.stop))
-        self.ints = np.ndarray((_INTS,), np.int64, buffer=self.control)
-        self.floats = np.ndarray((_RADII.stop,), np.float64, buffer=self.control, offset=8 * _INTS)
-        self.block = mmap.mmap(-1, ANSWER_BYTES)
+        n_ints, n_answer = _INTS, _ANS_FLOATS
+        self.control = mmap.mmap(-1, 8 * (n_ints + n_answer + _RADII.stop))
+        self.ints = np.ndarray((n_ints,), np.int64, buffer=self.control)
+        self.answer = np.ndarray((n_answer,), np.float64, buffer=self.control, offset=8 * n_ints)
+        self.floats = np.ndarray((_RADII.stop,), np.float64, buffer=self.control,
+                                 offset=8 * (n_ints + n_answer))  # fmt: skip
+        self.blocks = (mmap.mmap(-1, ANSWER_BYTES), mmap.mmap(-1, ANSWER_BYTES))
 
     def close(self) -> None:
-        del self.ints, self.floats
+        del self.ints, self.answer, self.floats
         self.control.close()
-        self.block.close()
+        for b in self.blocks:
+            b.close()
 
 
 def _send(conn: Connection, sh: _Shared, answer: object) -> None:
-    """An answer into the shared block, its size and then the answer counter into the control
-    block (too large for the block: through the pipe)."""
+    """An answer into the answer block of its number (too large for it: through the pipe), its
+    numbers and size, and then the answer counter, into the control block."""
     data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
-    if len(data) <= len(sh.block):
-        sh.block[: len(data)] = data
-        sh.ints[_ANS_SIZE], sh.ints[_ANS_HOW] = len(data), 0
-        sh.ints[_ANS_SEQ] += 1
+    seq = int(sh.ints[_ANS_SEQ]) + 1
+    block = sh.blocks[seq % 2]
+    if isinstance(answer, PlanAnswer):
+        sh.ints[_ANS_ID] = answer.path_id if answer.path is not None else -1
+        sh.ints[_ANS_BASED] = answer.based_on
+        sh.answer[_ANS_START], sh.answer[_ANS_JOIN] = answer.start_s, answer.join_s
     else:
-        sh.ints[_ANS_HOW] = 1
-        sh.ints[_ANS_SEQ] += 1
+        sh.ints[_ANS_ID] = -2
+    piped = len(data) > len(block)
+    if not piped:
+        block[: len(data)] = data
+        sh.ints[_ANS_SIZE] = len(data)
+    sh.ints[_ANS_HOW] = int(piped)
+    sh.ints[_ANS_SEQ] = seq
+    if piped:
         conn.send(answer)
 
 
@@ -226,42 +261,63 @@ class PlannerProcess:
 
     @property
     def answer_waiting(self) -> bool:
-        """Whether an answer has been written and not yet read (a counter read)."""
+        """Whether an answer has been written and not yet peeked at (a counter read)."""
         return self.in_flight and self._sh.ints[_ANS_SEQ] != self._answers_seen
 
-    def _receive(self) -> object | None:
-        """The next answer if the planner has written one (a counter read, no system call)."""
+    def _arrived(self) -> AnswerNote | None:
+        """The numbers of the next answer if the planner has written one (counter reads)."""
         sh = self._sh
-        if sh.ints[_ANS_SEQ] == self._answers_seen:
+        seq = int(sh.ints[_ANS_SEQ])
+        if seq == self._answers_seen:
             return None
-        self._answers_seen = int(sh.ints[_ANS_SEQ])
-        if sh.ints[_ANS_HOW] == 1:
-            return self._conn.recv()
-        # unpickled straight from the block (the arrays are copied out of it); the planner
-        # writes the block again only after the next request, sent after this returns
-        return pickle.loads(sh.block[: int(sh.ints[_ANS_SIZE])])
+        self._answers_seen = seq
+        ints, f = sh.ints, sh.answer
+        return AnswerNote(
+            seq, int(ints[_ANS_ID]), int(ints[_ANS_BASED]), float(f[_ANS_START]),
+            float(f[_ANS_JOIN]), bool(ints[_ANS_HOW]), int(ints[_ANS_SIZE]),
+        )  # fmt: skip
 
-    def poll(self, s_now: float) -> PlanAnswer | None:
-        """The answer if one has arrived and is still usable (a path, for the path tracked, and
-        the command at s_now has not passed its join pose), else None. Never blocks. The caller
-        switches a usable answer in with `accept`."""
+    def _load(self, note: AnswerNote) -> object:
+        """The answer `note` tells of, unpickled from its block (the arrays are copied out of
+        it; the planner writes that block again only two answers later) or from the pipe."""
+        if note.piped:
+            return self._conn.recv()
+        return pickle.loads(self._sh.blocks[note.seq % 2][: note.size])
+
+    def peek(self, s_now: float) -> AnswerNote | None:
+        """The numbers of the answer if one has arrived and is still usable (a path, for the path
+        tracked, and the command at s_now has not passed its join pose), else None: a few
+        counter reads, no unpickling. Never blocks. A usable answer is then read with `fetch`
+        (before the next `peek`; a request based on it may be sent first) and switched in with
+        `accept`."""
         if not self.in_flight:
             return None
-        try:
-            ans = self._receive()
-        except (EOFError, OSError):  # the process is gone: the controller keeps its path
-            self.died, self.in_flight = True, False
-            return None
-        if ans is None:
+        note = self._arrived()
+        if note is None:
             return None
         self.in_flight = False
         self.answers += 1
-        if ans.path is None or ans.based_on != self.tracking:
-            return None
-        if s_now >= ans.join_s:
+        usable = note.path_id >= 0 and note.based_on == self.tracking
+        if usable and s_now >= note.join_s:
             self.late += 1
+            usable = False
+        if not usable and note.piped:
+            self.fetch(note)  # drained, so that the pipe holds only answers still to be read
+        return note if usable else None
+
+    def fetch(self, note: AnswerNote) -> PlanAnswer | None:
+        """The answer `peek` returned the numbers of (None if the process has gone)."""
+        try:
+            ans = self._load(note)
+        except (EOFError, OSError):  # the process is gone: the controller keeps its path
+            self.died, self.in_flight = True, False
             return None
-        return ans
+        return ans if isinstance(ans, PlanAnswer) else None
+
+    def poll(self, s_now: float) -> PlanAnswer | None:
+        """`peek` and `fetch` in one: the usable answer, read, or None."""
+        note = self.peek(s_now)
+        return None if note is None else self.fetch(note)
 
     def accept(self, ans: PlanAnswer) -> None:
         """The controller follows `ans.path` from now on (later requests are based on it)."""
@@ -274,8 +330,11 @@ class PlannerProcess:
         try:
             t0 = time.perf_counter()
             while self.in_flight and not self.died and time.perf_counter() - t0 < 2.0:
-                if self._receive() is not None:
+                note = self._arrived()
+                if note is not None:
                     self.in_flight = False
+                    if note.piped:
+                        self._load(note)
                 elif not self._proc.is_alive():
                     break
                 time.sleep(0.001)
@@ -283,9 +342,9 @@ class PlannerProcess:
                 self._ask(_STOP, 0, 0.0, ObstacleState.empty())
                 t0 = time.perf_counter()
                 while time.perf_counter() - t0 < 2.0 and self._proc.is_alive():
-                    got = self._receive()
-                    if got is not None:
-                        stats = got
+                    note = self._arrived()
+                    if note is not None:
+                        stats = self._load(note)
                         break
                     time.sleep(0.001)
         except (EOFError, OSError):

@@ -13,7 +13,7 @@ import numpy as np
 
 from controller.controller import CartesianController
 from controller.interface import ObstacleState
-from controller.planner_process import PlanAnswer, PlannerProcess
+from controller.planner_process import AnswerNote, PlanAnswer, PlannerProcess
 from controller.replanner import Replanner, ReplanStats
 from planner.geodesic import PlanningError
 
@@ -203,6 +203,7 @@ class AsyncReplans:
         self._last_request = -steps
         self.wall_ms: list[float] = []  # request to answer, as the control side saw it
         self.answer_steps: list[int] = []  # the control step at which each answer arrived
+        self._arrived: AnswerNote | None = None  # a usable answer's numbers, to be read
         self._pending: PlanAnswer | None = None  # read, to be switched in next step
         self.delay = 0.0  # fault injection: the planner answers this much later (s)
         self.loss = PlannerLoss()
@@ -218,12 +219,14 @@ class AsyncReplans:
     def step(
         self, i: int, ctrl: CartesianController, obs: ObstacleState, budget_us: float = math.inf
     ) -> None:
-        """One control step's share: switch in the answer read last step, or read an answer
-        (and ask at once for the next plan, from the command's place on the new path), or ask
-        again. Reading (unpickling) and switching (projecting the command onto the new path)
-        each cost about 0.2 ms inside the loop, so they happen in two steps, never one, and only
-        in a step with `budget_us` left for them (READ_US, SWITCH_US; else a later step does
-        it): the join pose lies at least 1 cm ahead, the command moves under 0.3 mm a step."""
+        """One control step's share: switch in the answer read last step; or read (unpickle)
+        the answer that arrived; or look whether one has arrived and, if it is usable, ask at
+        once for the next plan, based on it and from the command's place on it (from the
+        answer's numbers alone: the planner works while the loop reads and switches); or ask
+        again. Reading and switching (projecting the command onto the new path) each cost about
+        0.2 ms inside the loop, so they happen in two steps, never one, and only in a step with
+        `budget_us` left for them (READ_US, SWITCH_US; else a later step does it): the join pose
+        lies at least 1 cm ahead, the command moves under 0.3 mm a step."""
         cmd = ctrl.timing.last_command
         if cmd is None:
             return
@@ -246,17 +249,21 @@ class AsyncReplans:
             if ans.latent is not None:
                 self.curves.add(i, ans.latent)
             return
-        if proc.answer_waiting and self._defer(budget_us, READ_US):
+        if self._arrived is not None:
+            if self._defer(budget_us, READ_US):
+                return
+            note, self._arrived = self._arrived, None
+            self._pending = proc.fetch(note)
             return
         was = proc.in_flight
-        self._pending = proc.poll(cmd.s)
+        note = proc.peek(cmd.s)
         if was and not proc.in_flight:
             self.wall_ms.append((time.perf_counter() - proc.sent_at) * 1e3)
             self.answer_steps.append(i)
-        ans = self._pending
-        if ans is not None:
-            if self.replanner.obstacles_moved(obs):  # the planner need not wait for the switch
-                self._ask(i, cmd.s - ans.start_s, cmd.s_dot, obs, ans.path_id)
+        if note is not None:
+            self._arrived = note
+            if self.replanner.obstacles_moved(obs):  # the planner need not wait for the read
+                self._ask(i, cmd.s - note.start_s, cmd.s_dot, obs, note.path_id)
             return
         if (proc.in_flight or i - self._last_request < self.steps
                 or not self.replanner.obstacles_moved(obs)):  # fmt: skip
@@ -277,7 +284,8 @@ class AsyncReplans:
         command's pose to `goal`; it is switched in like a re-plan (and asked again 0.1 s later
         if the planner found none)."""
         cmd, proc = ctrl.timing.last_command, self.proc
-        if cmd is None or proc.died or proc.in_flight or self._pending is not None:
+        busy = self._pending is not None or self._arrived is not None
+        if cmd is None or proc.died or proc.in_flight or busy:
             return
         if i < self._leg_retry:
             return

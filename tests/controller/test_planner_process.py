@@ -1,6 +1,8 @@
 """The planner process (real planner, forked): its answers are the paths the in-process replanner
 makes, they come through the shared block (or the pipe when too large for it), and the loop's
-side reads an answer in one step and switches it in the next, from the command's pose."""
+side reads an answer in one step and switches it in the next, from the command's pose. The next
+request can go out on an answer's numbers alone, before that answer is read: the two answer
+blocks keep it intact while the planner writes the next."""
 
 from __future__ import annotations
 
@@ -90,3 +92,45 @@ def test_async_replans_read_then_switch_from_the_command(grasp, robot_cfg, panda
     finally:
         summary = replans.finish()
     assert summary["answers"] >= 1 and summary["late_plans"] == 0
+
+
+def wait_note(proc: PlannerProcess, s_now: float, timeout: float = 30.0):
+    t0 = time.perf_counter()
+    while proc.in_flight and time.perf_counter() - t0 < timeout:
+        note = proc.peek(s_now)
+        if note is not None or not proc.in_flight:
+            return note
+        time.sleep(0.001)
+    raise AssertionError("no answer from the planner process")
+
+
+def test_the_next_request_goes_out_before_the_answer_is_read(grasp):  # noqa: F811
+    """Peek at answer 1, ask for plan 2 based on it at once, let the planner answer that, and
+    only then read answer 1: it is answer 1 (its own block), and answer 2 is based on it."""
+    planner, start, goal, limits = grasp
+    rp = Replanner(planner, goal, limits)
+    rp.first_path(start, ObstacleState.empty())
+    proc = PlannerProcess(rp)
+    try:
+        obs = obstacle([0.5, 0.0, 0.3])
+        proc.request(0.05, 0.1, obs)
+        note1 = wait_note(proc, 0.05)
+        assert note1 is not None and note1.path_id >= 1 and note1.start_s == 0.05
+        proc.request(0.02, 0.1, obs, based_on=note1.path_id)  # 2 cm along plan 1
+        t0 = time.perf_counter()
+        while not proc.answer_waiting and time.perf_counter() - t0 < 30.0:
+            time.sleep(0.001)
+        assert proc.answer_waiting  # answer 2 is written: only now is answer 1 read
+        ans1 = proc.fetch(note1)
+        assert ans1 is not None and ans1.path_id == note1.path_id
+        assert (ans1.start_s, ans1.join_s) == (note1.start_s, note1.join_s)
+        assert ans1.path.length > 0.02
+        proc.accept(ans1)
+        note2 = proc.peek(0.02)
+        assert note2 is not None and note2.based_on == ans1.path_id
+        ans2 = proc.fetch(note2)
+        assert ans2 is not None and ans2.path_id == note2.path_id != ans1.path_id
+        assert ans2.start_s == 0.02
+    finally:
+        stats = proc.close()
+    assert stats is not None and stats.replans == 3  # the first path and the two re-plans
