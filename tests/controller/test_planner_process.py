@@ -21,10 +21,12 @@ from controller.replanner import Replanner
 from tests.controller.test_replanner import grasp, obstacle  # noqa: F401 (a fixture)
 
 
-def wait_answer(proc: PlannerProcess, s_now: float, timeout: float = 30.0):
+def wait_answer(proc: PlannerProcess, s_now: float, timeout: float = 30.0, peek: bool = False):
+    """The process's answer (`poll`), or with `peek` its numbers only (`peek`), once it comes."""
+    get = proc.peek if peek else proc.poll
     t0 = time.perf_counter()
     while proc.in_flight and time.perf_counter() - t0 < timeout:
-        ans = proc.poll(s_now)
+        ans = get(s_now)
         if ans is not None or not proc.in_flight:
             return ans
         time.sleep(0.001)
@@ -94,16 +96,6 @@ def test_async_replans_read_then_switch_from_the_command(grasp, robot_cfg, panda
     assert summary["answers"] >= 1 and summary["late_plans"] == 0
 
 
-def wait_note(proc: PlannerProcess, s_now: float, timeout: float = 30.0):
-    t0 = time.perf_counter()
-    while proc.in_flight and time.perf_counter() - t0 < timeout:
-        note = proc.peek(s_now)
-        if note is not None or not proc.in_flight:
-            return note
-        time.sleep(0.001)
-    raise AssertionError("no answer from the planner process")
-
-
 def test_the_next_request_goes_out_before_the_answer_is_read(grasp):  # noqa: F811
     """Peek at answer 1, ask for plan 2 based on it at once, let the planner answer that, and
     only then read answer 1: it is answer 1 (its own block), and answer 2 is based on it."""
@@ -114,7 +106,7 @@ def test_the_next_request_goes_out_before_the_answer_is_read(grasp):  # noqa: F8
     try:
         obs = obstacle([0.5, 0.0, 0.3])
         proc.request(0.05, 0.1, obs)
-        note1 = wait_note(proc, 0.05)
+        note1 = wait_answer(proc, 0.05, peek=True)
         assert note1 is not None and note1.path_id >= 1 and note1.start_s == 0.05
         proc.request(0.02, 0.1, obs, based_on=note1.path_id)  # 2 cm along plan 1
         t0 = time.perf_counter()
