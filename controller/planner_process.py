@@ -211,6 +211,7 @@ class PlannerProcess:
         self._proc.start()
         child.close()
         self._answers_seen = 0
+        self._unread: set[int] = set()  # usable answers peeked at and not yet fetched
         self.tracking = 0  # id of the path the controller follows (0: the first path)
         self.in_flight = False
         self.sent_at = 0.0
@@ -221,9 +222,13 @@ class PlannerProcess:
 
     def _ask(self, kind: float, based_on: int, s: float, obstacles: ObstacleState,
              s_dot: float = 0.0, delay: float = 0.0, goal=None, start=None) -> None:  # fmt: skip
-        """Write a request into the control block and bump its counter (no system call)."""
+        """Write a request into the control block and bump its counter (no system call).
+        Refused while two peeked answers are unread: the planner could then write the older
+        one's block (there are two) while it is still to be read."""
         if self.died:
             return
+        if len(self._unread) > 1:
+            raise RuntimeError("planner process: fetch the older answer before asking again")
         k = len(obstacles)
         if k > MAX_OBSTACLES:
             raise ValueError(f"the planner process takes at most {MAX_OBSTACLES} obstacles")
@@ -301,12 +306,16 @@ class PlannerProcess:
         if usable and s_now >= note.join_s:
             self.late += 1
             usable = False
-        if not usable and note.piped:
-            self.fetch(note)  # drained, so that the pipe holds only answers still to be read
-        return note if usable else None
+        if not usable:
+            if note.piped:
+                self.fetch(note)  # drained, so that the pipe holds only answers still to be read
+            return None
+        self._unread.add(note.seq)
+        return note
 
     def fetch(self, note: AnswerNote) -> PlanAnswer | None:
         """The answer `peek` returned the numbers of (None if the process has gone)."""
+        self._unread.discard(note.seq)
         try:
             ans = self._load(note)
         except (EOFError, OSError):  # the process is gone: the controller keeps its path

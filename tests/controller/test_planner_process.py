@@ -98,7 +98,8 @@ def test_async_replans_read_then_switch_from_the_command(grasp, robot_cfg, panda
 
 def test_the_next_request_goes_out_before_the_answer_is_read(grasp):  # noqa: F811
     """Peek at answer 1, ask for plan 2 based on it at once, let the planner answer that, and
-    only then read answer 1: it is answer 1 (its own block), and answer 2 is based on it."""
+    only then read answer 1: it is answer 1 (its own block), and answer 2 is based on it. With
+    both still unread, a third request is refused: its answer would go into answer 1's block."""
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits)
     rp.first_path(start, ObstacleState.empty())
@@ -112,17 +113,19 @@ def test_the_next_request_goes_out_before_the_answer_is_read(grasp):  # noqa: F8
         t0 = time.perf_counter()
         while not proc.answer_waiting and time.perf_counter() - t0 < 30.0:
             time.sleep(0.001)
-        assert proc.answer_waiting  # answer 2 is written: only now is answer 1 read
+        assert proc.answer_waiting  # answer 2 is written, answer 1 not yet read
+        proc.tracking = note1.path_id  # as if plan 1 were switched in
+        note2 = proc.peek(0.02)
+        assert note2 is not None and note2.based_on == note1.path_id
+        with pytest.raises(RuntimeError, match="fetch the older answer"):
+            proc.request(0.03, 0.1, obs, based_on=note2.path_id)
         ans1 = proc.fetch(note1)
         assert ans1 is not None and ans1.path_id == note1.path_id
         assert (ans1.start_s, ans1.join_s) == (note1.start_s, note1.join_s)
         assert ans1.path.length > 0.02
-        proc.accept(ans1)
-        note2 = proc.peek(0.02)
-        assert note2 is not None and note2.based_on == ans1.path_id
         ans2 = proc.fetch(note2)
         assert ans2 is not None and ans2.path_id == note2.path_id != ans1.path_id
-        assert ans2.start_s == 0.02
+        assert ans2.based_on == ans1.path_id and ans2.start_s == 0.02
     finally:
         stats = proc.close()
     assert stats is not None and stats.replans == 3  # the first path and the two re-plans
