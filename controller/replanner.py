@@ -20,9 +20,7 @@ import numpy as np
 
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
-from controller.quaternion import (
-    quat_make_continuous,
-)
+from controller.quaternion import quat_make_continuous
 from controller.robot_config import TimingLimits
 from controller.spline_kernels import turn_rows
 from controller.spline_kernels import warm_up as warm_up_splines
@@ -72,11 +70,11 @@ def _aligned(q: np.ndarray, ref: np.ndarray) -> np.ndarray:
 def rotation_between(q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
     """(3,) the world-frame rotation vector from unit quaternion q_from to q_to (either sign):
     quat_to_rotvec(quat_multiply(_aligned(q_to, q_from), quat_conjugate(q_from))) to the last
-    bit, in plain floats (a re-plan asks once or twice; numpy's two dozen calls took 150 us)."""
+    bit, in plain floats (a re-plan asks once or twice; numpy's two dozen calls took 150 us).
+    The alignment needs no step of its own: negating q_to negates every product exactly, and
+    the flip to w >= 0 below undoes it."""
     aw, ax, ay, az = q_to.tolist()
     bw, bx, by, bz = q_from.tolist()
-    if ((aw * bw + ax * bx) + ay * by) + az * bz < 0:
-        aw, ax, ay, az = -aw, -ax, -ay, -az
     bx, by, bz = -bx, -by, -bz  # the conjugate
     w = aw * bw - ax * bx - ay * by - az * bz
     x = aw * bx + ax * bw + ay * bz - az * by
