@@ -34,13 +34,22 @@ from sim.scenario import load_scenario  # noqa: E402
 SCENARIO = _BENCH / "soak_pour.yaml"
 
 
-def per_minute(cycle_us: np.ndarray, clearance: np.ndarray, steps: int = 60_000) -> list[dict]:
-    """Cycles over 1 ms and the smallest clearance in each minute of control steps."""
+def per_minute(log: dict[str, np.ndarray], steps: int = 60_000) -> list[dict]:
+    """Per minute of control steps: cycles over 1 ms, and of those the ones whose control step
+    alone took over 1 ms; the step's p50 and p99 (its work is the same from minute to minute,
+    so a shift in them is the machine's speed or the loop degrading); the longest cycle; the
+    smallest clearance."""
     out = []
-    for k in range(0, len(cycle_us), steps):
-        c, d = cycle_us[k : k + steps], clearance[k : k + steps]
-        out.append({"minute": k // steps + 1, "overruns": int(np.count_nonzero(c > 1000.0)),
-                    "cycles": len(c), "min_clearance_m": float(np.min(d))})  # fmt: skip
+    for k in range(0, len(log["cycle_us"]), steps):
+        cut = slice(k, k + steps)
+        c, step = log["cycle_us"][cut], log["step_us"][cut]
+        over = c > 1000.0
+        out.append({"minute": k // steps + 1, "overruns": int(np.count_nonzero(over)),
+                    "overruns_step_alone": int(np.count_nonzero(over & (step > 1000.0))),
+                    "cycles": len(c), "step_us_p50": float(np.percentile(step, 50)),
+                    "step_us_p99": float(np.percentile(step, 99)),
+                    "cycle_ms_max": float(c.max()) / 1e3,
+                    "min_clearance_m": float(np.min(log["clearance"][cut]))})  # fmt: skip
     return out
 
 
@@ -96,7 +105,7 @@ def main() -> None:
     res = run_scenario(sc, cfg, a.seed, progress=True, realtime=True,
                        pin=not a.no_pin)  # fmt: skip
     s, log = res.summary, res.log
-    minutes = per_minute(log["cycle_us"], log["clearance"])
+    minutes = per_minute(log)
     mem = memory_growth(log["rss_mb"])
     closest = closest_moment(log)
     first, last = minutes[0]["overruns"], minutes[-1]["overruns"]
@@ -118,7 +127,10 @@ def main() -> None:
           f"{closest['fallback_times_s']} s)")  # fmt: skip
     for m in minutes:
         print(f"  minute {m['minute']:2d}: cycles over 1 ms {m['overruns']:5d} of {m['cycles']} "
-              f"({100 * m['overruns'] / m['cycles']:.2f}%), smallest clearance "
+              f"({100 * m['overruns'] / m['cycles']:.2f}%; the step alone "
+              f"{m['overruns_step_alone']:5d}),"
+              f" step us p50 {m['step_us_p50']:4.0f} p99 {m['step_us_p99']:5.0f}, longest cycle "
+              f"{m['cycle_ms_max']:5.1f} ms, smallest clearance "
               f"{1e3 * m['min_clearance_m']:.1f} mm")  # fmt: skip
     print(
         f"  overruns, last minute against the first: {last} vs {first} "

@@ -128,20 +128,19 @@ def _send(conn: Connection, sh: _Shared, answer: object) -> None:
         conn.send(answer)
 
 
-def _next_request(sh: _Shared, seen: int, spin: bool, parent: int) -> int:
-    """Wait for the request counter to pass `seen` (spinning on a core of its own, else polling
-    every POLL_S); -1 if the control process is gone. (A busy other vCPU slows the control
-    loop's step on this VM by about a fifth, a spinning one too: step p50 308 -> 375 us and
-    468 -> 541 us without the planner, a Python loop spinning on the other core. But a planner
-    that sleeps when idle, or after 5 ms of spinning, computes its next plans slower: over 6
-    rounds of 9 s of pour_dynamic, 86 answers/s against 97 spinning, and cycles over 1 ms
-    3.2% against 1.7%, the medians.)"""
+def _next_request(sh: _Shared, seen: int, parent: int) -> int:
+    """Wait for the request counter to pass `seen`, looking every POLL_S; -1 if the control
+    process is gone. The planner sleeps between looks even on a core of its own: on this VM,
+    two vCPUs both busy all the time let the control loop's core stall for 6-11 ms now and then.
+    Real-time pour_dynamic, 20 s, pinned, 6 alternating pairs: largest gap between control
+    cycles 3.5-5.0 ms sleeping against 6.2-10.6 ms spinning, cycles over 5 ms 1 in all against
+    13, at 133-178 answers/s against 147-197 (both over the 100 asked). (Earlier, when a re-plan
+    took twice as long, spinning had given more answers: 97/s against 86.)"""
     n = 0
     while sh.ints[_REQ_SEQ] == seen:
         n += 1
-        if not spin:
-            time.sleep(POLL_S)
-        if n % (1 << 14 if spin else 1 << 8) == 0 and os.getppid() != parent:
+        time.sleep(POLL_S)
+        if n % (1 << 8) == 0 and os.getppid() != parent:
             return -1
     return int(sh.ints[_REQ_SEQ])
 
@@ -161,7 +160,7 @@ def _serve(conn: Connection, sh: _Shared, replanner: Replanner, cpu: int | None,
     paths: dict[int, PosePath] = {0: replanner.path} if replanner.path is not None else {}
     next_id, seen = 1, 0  # 0: the counter at the fork (a request may come during the warm-up)
     while True:
-        seen = _next_request(sh, seen, cpu is not None, parent)
+        seen = _next_request(sh, seen, parent)
         if seen < 0:
             return
         f = sh.floats.copy()  # the request, before the control side can write the next one
