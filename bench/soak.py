@@ -53,6 +53,18 @@ def per_minute(log: dict[str, np.ndarray], steps: int = 60_000) -> list[dict]:
     return out
 
 
+def overrun_trend(minutes: list[dict]) -> dict[str, float]:
+    """The step's p50 in the first and the last minute, and the correlation across the minutes
+    of their overrun counts with the step's p50 (nan for fewer than 3 minutes or no spread)."""
+    over = np.array([m["overruns"] for m in minutes], dtype=float)
+    p50 = np.array([m["step_us_p50"] for m in minutes])
+    r = float("nan")
+    if len(minutes) >= 3 and over.std() > 0 and p50.std() > 0:
+        r = float(np.corrcoef(over, p50)[0, 1])
+    return {"step_p50_first_us": float(p50[0]), "step_p50_last_us": float(p50[-1]),
+            "overruns_vs_step_p50_r": r}  # fmt: skip
+
+
 def closest_moment(log: dict[str, np.ndarray], dt: float = 1e-3) -> dict[str, float]:
     """When the clearance was smallest, and what the loop did in the half second before: the
     largest gap between control cycles and the QP's fallbacks (relaxed QP or braking)."""
@@ -136,6 +148,11 @@ def main() -> None:
         f"  overruns, last minute against the first: {last} vs {first} "
         f"(ratio {last / max(first, 1):.2f}; goal: not growing)"
     )
+    trend = overrun_trend(minutes)
+    print(f"  the step's p50, last minute against the first: {trend['step_p50_last_us']:.0f} vs "
+          f"{trend['step_p50_first_us']:.0f} us; per minute, overruns against the step's p50: "
+          f"correlation {trend['overruns_vs_step_p50_r']:.2f} (the step's work is the same each "
+          f"minute: a slower step is a slower machine)")  # fmt: skip
     for who in ("control", "planner"):
         if f"{who}_rss_growth_mb" in mem:
             print(f"  {who} process resident memory: {mem[f'{who}_rss_mb_minute_1']:.1f} MiB after "
@@ -155,7 +172,7 @@ def main() -> None:
                "min_table_clearance_m": s["min_table_clearance_m"],
                "safety_margin_m": s["safety_margin_m"], "limit_violations": s["limit_violations"],
                "qp_fallbacks": s["control"]["qp_fallbacks"], "per_minute": minutes,
-               "overruns_first_minute": first, "overruns_last_minute": last, **mem,
+               "overruns_first_minute": first, "overruns_last_minute": last, **trend, **mem,
                "closest": closest,
                "planner": p, "control": s["control"]}  # fmt: skip
         a.json.write_text(json.dumps(out, indent=1))
