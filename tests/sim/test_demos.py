@@ -16,7 +16,7 @@ import yaml
 
 from controller.quaternion import quat_angle, quat_conjugate, quat_multiply, quat_to_matrix
 from model.config_io import CONFIG_DIR, ConfigError
-from model.dataset import load_dataset, save_dataset
+from model.dataset import load_dataset
 from model.skill_config import SkillConfig, load_skill
 from sim.demo_config import GraspDemos, PourDemos, demo_parts
 from sim.demo_motion import (
@@ -470,20 +470,39 @@ def test_pour_demos_reach_the_can_then_pour_into_the_cup(pour_rec):
     print(f"\npour: max tilts {np.round(tilts, 1)} deg; carry paths crossing {crossings}")
 
 
+# how far another CPU's rounding may move the recorded poses (m; per quaternion component)
+ROUNDING = {"position": 5e-5, "orientation": 5e-4}
+
+
 @pytest.mark.slow
-def test_shipped_datasets_are_these_recordings(grasp_rec, pour_rec, tmp_path):
-    """model/pretrained/{grasp,pour}.npz are, byte for byte, the recordings checked above."""
+def test_shipped_datasets_are_these_recordings(grasp_rec, pour_rec):
+    """model/pretrained/{grasp,pour}.npz are the recordings checked above: the same rows, demos,
+    groups and times, and poses equal up to rounding. (On the machine that recorded them, the
+    same bytes. Another CPU, or a new release of a library, may round differently (BLAS kernels
+    and numba's code are chosen for the CPU), and the pour's grasps of the can magnify that: on
+    an AMD EPYC VM the grasp poses came out up to 6e-11 off, the pour positions 3.4e-6 m and
+    its quaternions 4.4e-5. A stale dataset, recorded with other scripts or settings, differs
+    by millimetres.)"""
     for name, rec in (("grasp", grasp_rec), ("pour", pour_rec)):
-        save_dataset(tmp_path / f"{name}.npz", rec.dataset)
-        shipped = (PRETRAINED_DIR / f"{name}.npz").read_bytes()
-        assert (tmp_path / f"{name}.npz").read_bytes() == shipped, f"{name}.npz is stale"
+        shipped, now = load_dataset(PRETRAINED_DIR / f"{name}.npz"), rec.dataset
+        for key in ("demo", "group", "time"):
+            assert np.array_equal(getattr(now, key), getattr(shipped, key)), f"{name}.npz: {key}"
+        off = {}
+        for key in ROUNDING:
+            a, b = getattr(now, key), getattr(shipped, key)
+            assert a.shape == b.shape, f"{name}.npz is stale: {key} {b.shape}, recorded {a.shape}"
+            off[key] = float(np.max(np.abs(a - b)))
+        print(f"\n{name}.npz against this recording: position {off['position']:.2g} m, "
+              f"orientation {off['orientation']:.2g}")  # fmt: skip
+        for key, bound in ROUNDING.items():
+            assert off[key] <= bound, f"{name}.npz is stale: {key} {off[key]:.3g} off"
 
 
 @pytest.mark.slow
 def test_same_seed_same_bytes(tmp_path):
-    """A one-demo pour through the CLI, twice with one seed and once with another. (That a whole
-    skill recorded again gives the same bytes is test_shipped_datasets_are_these_recordings: this
-    session's recordings against files recorded in an earlier one.)"""
+    """A one-demo pour through the CLI, twice with one seed and once with another: on one
+    machine, the same seed gives the same bytes. (That a whole skill recorded again gives the
+    shipped files, up to another machine's rounding: test_shipped_datasets_are_these_recordings.)"""
     data = _skill_data("pour")
     data["name"] = "pour_one"
     data["demos"]["groups"] = data["demos"]["groups"][2:]
