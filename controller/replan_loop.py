@@ -67,10 +67,13 @@ def rate_while_moving(answer_steps: list[int], obstacle_position: np.ndarray, dt
 class CurveLog:
     """The latent curves of the paths switched in, for the run's figure: at most one per
     `every` control steps (and the last one), so a long run at 100 re-plans a second keeps
-    about 10 a second, not all of them."""
+    about 10 a second, not all of them; past `limit` curves, every second one is dropped and
+    `every` doubles, so an hour-long run keeps at most `limit` (3.2 kB each for 200 samples)
+    evenly spread, not the 10 a second (about 2 MiB a minute) it would otherwise keep."""
 
-    def __init__(self, replanner: Replanner, every: int = 100) -> None:
+    def __init__(self, replanner: Replanner, every: int = 100, limit: int = 1200) -> None:
         self.every = every
+        self.limit = limit
         self._kept: list[tuple[int, np.ndarray]] = []
         self._latest: tuple[int, np.ndarray] | None = None
         if replanner.geodesic is not None:
@@ -80,6 +83,9 @@ class CurveLog:
         if not self._kept or step - self._kept[-1][0] >= self.every:
             self._kept.append((step, latent))
             self._latest = None
+            if len(self._kept) > self.limit:
+                self._kept = self._kept[::2]  # the first stays; still one per (doubled) interval
+                self.every *= 2
         else:
             self._latest = (step, latent)
 

@@ -29,6 +29,21 @@ def test_curve_log_keeps_one_per_interval_and_the_last():
     assert all(np.all(c == s) for s, c in items[1:])
 
 
+def test_curve_log_stays_bounded_in_a_long_run():
+    """An hour at a switch every 5 ms: at most `limit` curves, the first plan among them, evenly
+    spread (one per doubled interval), and the last switch."""
+    log = CurveLog(SimpleNamespace(geodesic=SimpleNamespace(latent=np.zeros((3, 2)))), every=100,
+                   limit=50)  # fmt: skip
+    last = 3_600_000 - 5
+    for step in range(5, last + 1, 5):
+        log.add(step, np.full((3, 2), step, dtype=float))
+    steps = [s for s, _ in log.items()]
+    assert len(steps) <= 51 and steps[0] == 0 and steps[-1] == last
+    gaps = np.diff(steps[:-1])
+    assert np.all(gaps == gaps[0]) and gaps[0] >= 3_600_000 / 50 / 2  # evenly over the hour
+    assert all(np.all(c == s) for s, c in log.items()[1:])
+
+
 def test_rate_counts_answers_over_the_moving_steps():
     n, dt = 1000, 0.001
     pos = np.zeros((n, 1, 3))
