@@ -2,12 +2,13 @@
 
 The control side writes a request (the id of the path it tracks, the command's arc length and
 speed on it, the obstacles' centres and radii) into a small shared control block and bumps a
-counter; the planner process, waiting on its own core, sees it, plans, pickles its PlanAnswer
-(some 60 kB) into one of two shared answer blocks, writes the answer's few numbers (its path
+counter; the planner process, waiting on its own core, sees it, plans, packs its PlanAnswer
+into one flat float array (controller.answer_packing, some 60 kB) in one of two shared answer
+blocks, writes the answer's few numbers (its path
 id, the path it is based on, its start and join arc lengths) into the control block and bumps
 the answer counter, which the loop reads between control steps. Both blocks are mapped before the
 fork; at most one request is in flight. From the numbers alone (`peek`) the loop can ask for the
-next plan at once and unpickle the answer (`fetch`) a cycle or two later, when it has the time:
+next plan at once and read the answer (`fetch`) a cycle or two later, when it has the time:
 the planner works meanwhile, and the next answer goes into the other block.
 No system call on the control side: through a pipe, the request cost 117 us and the poll 17 us a
 step inside the loop (a wake-up of the other core on this VM), reading the answer from a socket
@@ -26,36 +27,21 @@ import os
 import pickle
 import signal
 import time
-from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from typing import NamedTuple
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from controller.answer_packing import PlanAnswer, pack_answer, unpack_answer
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.replanner import Replanner
 
 
-@dataclass
-class PlanAnswer:
-    """A new path (or None) for the path `based_on`, starting at its arc length `start_s` (the
-    request's command) and joining it at `join_s`."""
-
-    path_id: int
-    based_on: int
-    start_s: float
-    join_s: float
-    path: PosePath | None
-    ms: float  # wall time of the plan
-    latent: np.ndarray | None = None  # (N, 2) the geodesic's latent curve
-    goal: np.ndarray | None = None  # a new leg's goal (request_leg): its path starts at rest
-
-
 class AnswerNote(NamedTuple):
     """An answer's numbers, in the control block beside it: enough to ask for the next plan
-    based on it before it is unpickled."""
+    based on it before it is read."""
 
     seq: int  # the answer's number (its block: seq % 2)
     path_id: int  # -1: no path; -2: not a PlanAnswer
@@ -64,20 +50,23 @@ class AnswerNote(NamedTuple):
     join_s: float
     piped: bool  # too large for a block: sent through the pipe
     size: int  # bytes in the block
+    packed: bool  # a PlanAnswer packed as floats (controller.answer_packing), else pickled
 
 
-ANSWER_BYTES = 2 << 20  # each of the two answer blocks (a 200-sample path pickles to ~60 kB)
+ANSWER_BYTES = 2 << 20  # each of the two answer blocks (a 200-sample path packs into ~60 kB)
 MAX_OBSTACLES = 64  # the request's room for obstacle centres and radii
 POLL_S = 0.0002  # the planner process looks at the request counter this often when idle
-# the shared control block: int64 counters, then float64 request fields
-_REQ_SEQ, _ANS_SEQ, _ANS_SIZE, _ANS_HOW, _ANS_ID, _ANS_BASED = range(6)  # ints; _ANS_HOW 0:
-# block, 1: pipe; _ANS_ID: the answer's path id (-1: no path, -2: not a PlanAnswer)
+# the shared control block: int64 counters, then float64 request fields. The
+# ints: _ANS_HOW: how the answer was sent (_PICKLED, _PIPED, _PACKED); _ANS_ID: the answer's
+# path id (-1: no path, -2: not a PlanAnswer)
+_REQ_SEQ, _ANS_SEQ, _ANS_SIZE, _ANS_HOW, _ANS_ID, _ANS_BASED = range(6)
 _ANS_START, _ANS_JOIN = 0, 1  # the answer's floats
 _KIND, _BASED_ON, _S, _S_DOT, _DELAY, _COUNT = range(6)  # floats, then goal, start, centres, radii
 _GOAL, _START = slice(6, 13), slice(13, 20)
 _CENTRES = slice(20, 20 + 3 * MAX_OBSTACLES)
 _RADII = slice(_CENTRES.stop, _CENTRES.stop + MAX_OBSTACLES)
 _PLAN, _LEG, _STOP = 1.0, 2.0, 3.0
+_PICKLED, _PIPED, _PACKED = 0, 1, 2  # how an answer was sent (_ANS_HOW)
 _INTS = 8
 _ANS_FLOATS = 2
 
@@ -107,24 +96,31 @@ class _Shared:
 
 
 def _send(conn: Connection, sh: _Shared, answer: object) -> None:
-    """An answer into the answer block of its number (too large for it: through the pipe), its
-    numbers and size, and then the answer counter, into the control block."""
-    data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
+    """An answer into the answer block of its number (a PlanAnswer packed as floats, anything
+    else pickled; too large for the block: through the pipe), its numbers and size, and then
+    the answer counter, into the control block."""
     seq = int(sh.ints[_ANS_SEQ]) + 1
     block = sh.blocks[seq % 2]
     if isinstance(answer, PlanAnswer):
+        flat = pack_answer(answer)
         sh.ints[_ANS_ID] = answer.path_id if answer.path is not None else -1
         sh.ints[_ANS_BASED] = answer.based_on
         sh.answer[_ANS_START], sh.answer[_ANS_JOIN] = answer.start_s, answer.join_s
+        how, size = _PACKED, flat.nbytes
     else:
+        data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
         sh.ints[_ANS_ID] = -2
-    piped = len(data) > len(block)
-    if not piped:
-        block[: len(data)] = data
-        sh.ints[_ANS_SIZE] = len(data)
-    sh.ints[_ANS_HOW] = int(piped)
+        how, size = _PICKLED, len(data)
+    if size > len(block):
+        how = _PIPED
+    elif how == _PACKED:
+        np.ndarray((len(flat),), np.float64, buffer=block)[:] = flat
+    else:
+        block[:size] = data
+    sh.ints[_ANS_SIZE] = size
+    sh.ints[_ANS_HOW] = how
     sh.ints[_ANS_SEQ] = seq
-    if piped:
+    if how == _PIPED:
         conn.send(answer)
 
 
@@ -204,6 +200,7 @@ class PlannerProcess:
     def __init__(self, replanner: Replanner, cpu: int | None = None) -> None:
         ctx = mp.get_context("fork")
         self._conn, child = ctx.Pipe()  # only for an answer too large for the shared block
+        self._limits = replanner.limits  # the answers' paths are built with them
         self._sh = _Shared()
         self._proc = ctx.Process(target=_serve, daemon=True,
                                  args=(child, self._sh, replanner, cpu, os.getpid()))  # fmt: skip
@@ -278,20 +275,25 @@ class PlannerProcess:
         ints, f = sh.ints, sh.answer
         return AnswerNote(
             seq, int(ints[_ANS_ID]), int(ints[_ANS_BASED]), float(f[_ANS_START]),
-            float(f[_ANS_JOIN]), bool(ints[_ANS_HOW]), int(ints[_ANS_SIZE]),
+            float(f[_ANS_JOIN]), int(ints[_ANS_HOW]) == _PIPED, int(ints[_ANS_SIZE]),
+            int(ints[_ANS_HOW]) == _PACKED,
         )  # fmt: skip
 
     def _load(self, note: AnswerNote) -> object:
-        """The answer `note` tells of, unpickled from its block (the arrays are copied out of
-        it; the planner writes that block again only two answers later) or from the pipe."""
+        """The answer `note` tells of, from its block (copied out of it: the planner writes that
+        block again two answers later) or from the pipe."""
         if note.piped:
             return self._conn.recv()
-        return pickle.loads(self._sh.blocks[note.seq % 2][: note.size])
+        block = self._sh.blocks[note.seq % 2]
+        if note.packed:
+            flat = np.ndarray((note.size // 8,), np.float64, buffer=block).copy()
+            return unpack_answer(flat, self._limits)
+        return pickle.loads(block[: note.size])
 
     def peek(self, s_now: float) -> AnswerNote | None:
         """The numbers of the answer if one has arrived and is still usable (a path, for the path
         tracked, and the command at s_now has not passed its join pose), else None: a few
-        counter reads, no unpickling. Never blocks. A usable answer is then read with `fetch`
+        counter reads, no reading. Never blocks. A usable answer is then read with `fetch`
         (before the next `peek`; a request based on it may be sent first) and switched in with
         `accept`."""
         if not self.in_flight:

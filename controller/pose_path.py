@@ -29,6 +29,7 @@ from controller.spline_kernels import (
     cubic_spline_coefficients,
     first_nonfinite_row,
     lookahead_min,
+    refine_projection,
     speed_caps,
     spline_arc_length,
     spline_grid,
@@ -134,6 +135,7 @@ class PosePath:
 
     __slots__ = (
         "_brk",
+        "_brk_array",
         "_coef",
         "_grid_cap",
         "_grid_piece",
@@ -288,6 +290,8 @@ class PosePath:
             coef.append(np.transpose(c, (1, 0, 2)))  # (intervals, 4, 7), highest power first
             piece_iv.append((lo, len(brk)))
         self._brk = brk
+        self._brk_array = np.array(brk)
+        self._brk_array.flags.writeable = False
         self._coef = np.ascontiguousarray(np.concatenate(coef, axis=0))
         self._coef.flags.writeable = False
         self._piece_iv = tuple(piece_iv)
@@ -459,7 +463,7 @@ class PosePath:
         (in the piece holding it; past the ends, the end polynomials extrapolated)."""
         s = np.asarray(s, dtype=float).ravel()
         stops, iv = np.asarray(self._stops), np.asarray(self._piece_iv, dtype=np.int64)
-        return spline_poses(s, stops, np.asarray(self._brk), iv, self._coef)
+        return spline_poses(s, stops, self._brk_array, iv, self._coef)
 
     def project(self, position: ArrayLike, quat: ArrayLike, near: float | None = None) -> float:
         """The s whose pose is nearest (in the scaled metric) to the given pose. `near`: a guess
@@ -501,75 +505,67 @@ class PosePath:
         self, p: Array, q: Array, k: int, s0: float | None = None, iterations: int = 10
     ) -> tuple[float, float]:
         """Gauss-Newton on the scaled pose residual around grid point k (from s0, default the
-        grid point's s), within its piece (scalar arithmetic: it runs in the control loop
-        whenever a new path is switched in)."""
+        grid point's s), within its piece (compiled, spline_kernels.refine_projection: it runs
+        in the control loop whenever a new path is switched in; 43 us in Python)."""
         piece = int(self._grid_piece[k])
         glo, ghi = self._piece_grid[piece]
         lo = self._grid_s_list[max(k - 1, glo)]
         hi = self._grid_s_list[min(k + 1, ghi - 1)]
-        rho2 = self._rho**2
-        px, py, pz = p.tolist()
-        q_ref = q.tolist()
         s = self._grid_s_list[k] if s0 is None else min(max(s0, lo), hi)
-        for _ in range(iterations):
-            ps, qs, tp, tw, _, _ = self.evaluate(s, 1.0, 0.0, piece)
-            rx, ry, rz = _rotvec_between(qs.tolist(), q_ref)
-            ex, ey, ez = ps.tolist()
-            ax, ay, az = tp.tolist()
-            bx, by, bz = tw.tolist()
-            num = ax * (ex - px) + ay * (ey - py) + az * (ez - pz)
-            num += rho2 * (bx * rx + by * ry + bz * rz)
-            den = ax * ax + ay * ay + az * az + rho2 * (bx * bx + by * by + bz * bz)
-            s_new = min(max(s - num / den, lo), hi)
-            if abs(s_new - s) < 1e-12:
-                break
-            s = s_new
-        ps, qs, *_ = self.evaluate(s, 0.0, 0.0, piece)
-        rx, ry, rz = _rotvec_between(qs.tolist(), q_ref)
-        ex, ey, ez = ps.tolist()
-        d2 = (ex - px) ** 2 + (ey - py) ** 2 + (ez - pz) ** 2
-        return s, d2 + rho2 * (rx * rx + ry * ry + rz * rz)
+        ilo, ihi = self._piece_iv[piece]
+        return refine_projection(self._coef, self._brk_array, ilo, ihi, s, lo, hi, p, q,
+                                 self._rho**2, iterations)  # fmt: skip
 
-    # ------------------------------------------------------------------ pickling
+    # ------------------------------------------------------------------ packing
+    def to_array(self) -> Array:
+        """The whole path as one flat float64 array (`from_array` rebuilds it without fitting):
+        how the planner process sends paths to the control loop, which rebuilds them between two
+        control steps. Its few scalars first, then the pieces' ranges, then the polynomials and
+        the grid; the timing limits are not in it."""
+        n_iv, n_grid, n_pieces = len(self._coef), len(self._grid_s), len(self._stops)
+        head = (n_iv, n_grid, n_pieces, self._rho, self._tangential_acc, self._lookahead)
+        ranges = np.array((self._piece_iv, self._piece_grid), dtype=float).ravel()
+        parts = (head, self._starts, self._stops, ranges, self._coef, self._grid_s,
+                 self._grid_cap, self._grid_pos, self._grid_quat, self._grid_piece, self._brk,
+                 self._win_cap)  # fmt: skip
+        return np.concatenate([np.asarray(a, dtype=float).ravel() for a in parts])
+
+    @classmethod
+    def from_array(cls, flat: Array, limits: TimingLimits) -> PosePath:
+        """The path `to_array` packed, for `limits` (those it was built with). `flat` is kept and
+        made read-only: the path's arrays are views of it, and its breaks, grid and caps, which
+        the timing bisects and indexes every step, are memoryviews of those (Python floats on
+        indexing, as the lists the constructor makes, without making 900 float objects)."""
+        n_iv, n_grid, n_p = (int(v) for v in flat[:3].tolist())
+        k = 6 + 2 * n_p  # past the scalars, the starts and the stops
+        r = k + 4 * n_p  # past the pieces' interval and grid ranges
+        if len(flat) != r + 29 * n_iv + 11 * n_grid:
+            raise ValueError(f"a packed path of {len(flat)} numbers does not match its header")
+        path = cls.__new__(cls)
+        path._lim = limits
+        head = flat[:r].tolist()
+        path._rho, path._tangential_acc, path._lookahead = head[3:6]
+        path._starts, path._stops = tuple(head[6 : 6 + n_p]), tuple(head[6 + n_p : k])
+        ranges = [int(v) for v in head[k:r]]
+        pairs = tuple(zip(ranges[0::2], ranges[1::2], strict=True))
+        path._piece_iv, path._piece_grid = pairs[:n_p], pairs[n_p:]
+        flat.flags.writeable = False
+        o = r + 28 * n_iv
+        path._coef = flat[r:o].reshape(n_iv, 4, 7)
+        path._grid_s, o = flat[o : o + n_grid], o + n_grid
+        path._grid_cap, o = flat[o : o + n_grid], o + n_grid
+        path._grid_pos, o = flat[o : o + 3 * n_grid].reshape(n_grid, 3), o + 3 * n_grid
+        path._grid_quat, o = flat[o : o + 4 * n_grid].reshape(n_grid, 4), o + 4 * n_grid
+        path._grid_piece, o = flat[o : o + n_grid].astype(np.int64), o + n_grid
+        path._grid_piece.flags.writeable = False
+        path._brk_array, o = flat[o : o + n_iv], o + n_iv
+        path._brk = memoryview(path._brk_array)
+        path._win_cap = memoryview(flat[o : o + n_grid])
+        path._grid_s_list = memoryview(path._grid_s)
+        path._splines = []
+        return path
+
     def __reduce__(self) -> tuple:
-        """Pickled as one flat array (the planner process sends paths to the control loop, which
-        unpickles them between two control steps: the default pickle of its ten arrays and
-        lists took 5x longer) and its few scalars."""
-        parts = (self._coef, self._grid_s, self._grid_cap, self._grid_pos, self._grid_quat,
-                 self._grid_piece, self._brk, self._win_cap)  # fmt: skip
-        flat = np.concatenate([np.asarray(a, dtype=float).ravel() for a in parts])
-        small = (self._lim, self._rho, self._starts, self._stops, self._piece_iv,
-                 self._piece_grid, self._tangential_acc, self._lookahead)  # fmt: skip
-        return (_restore_path, (flat, len(self._coef), len(self._grid_s), small))
-
-
-def _restore_path(flat: np.ndarray, intervals: int, grid: int, small: tuple) -> PosePath:
-    """A PosePath from the state PosePath.__reduce__ packs (no spline fitting)."""
-    path = PosePath.__new__(PosePath)
-    sizes = (intervals * 28, grid, grid, 3 * grid, 4 * grid, grid, intervals, grid)
-    coef, grid_s, cap, pos, quat, piece, brk, win = np.split(flat, np.cumsum(sizes)[:-1])
-    (path._lim, path._rho, path._starts, path._stops, path._piece_iv, path._piece_grid,
-     path._tangential_acc, path._lookahead) = small  # fmt: skip
-    path._coef, path._grid_s, path._grid_cap = coef.reshape(intervals, 4, 7), grid_s, cap
-    path._grid_pos, path._grid_quat = pos.reshape(grid, 3), quat.reshape(grid, 4)
-    path._grid_piece = piece.astype(np.int64)
-    path._brk, path._win_cap, path._grid_s_list = brk.tolist(), win.tolist(), grid_s.tolist()
-    path._splines = []
-    flat.flags.writeable = False
-    path._grid_piece.flags.writeable = False
-    return path
-
-
-def _rotvec_between(a: list[float], b: list[float]) -> tuple[float, float, float]:
-    """Rotation vector of a * conj(b) for unit quaternions a, b (w first), in scalar math."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    w = aw * bw + ax * bx + ay * by + az * bz
-    x = -aw * bx + ax * bw - ay * bz + az * by
-    y = -aw * by + ax * bz + ay * bw - az * bx
-    z = -aw * bz - ax * by + ay * bx + az * bw
-    if w < 0.0:
-        w, x, y, z = -w, -x, -y, -z
-    n = math.sqrt(x * x + y * y + z * z)
-    scale = 2.0 * math.atan2(n, w) / n if n > 1e-9 else 2.0 / max(w, 1e-300)
-    return x * scale, y * scale, z * scale
+        """Pickled as its packed array and limits (the default pickle of its ten arrays and lists
+        took 5x longer)."""
+        return (PosePath.from_array, (self.to_array(), self._lim))

@@ -17,13 +17,14 @@ from controller.planner_process import AnswerNote, PlanAnswer, PlannerProcess
 from controller.replanner import Replanner, ReplanStats
 from planner.geodesic import PlanningError
 
-# what reading an answer (unpickling its path) and switching it in (projecting the command onto
-# it) usually costs inside the loop, microseconds (measured on the pour paths: 160-340 and 123
-# p50). A cycle with less time left than that leaves it to the next one, but at most
-# MAX_DEFERRED cycles in a row (on a machine whose every cycle is that slow, answers still
-# come in; each deferral also delays the next request).
-READ_US = 300.0
-SWITCH_US = 250.0
+# what reading an answer (copying its packed floats out and rebuilding its path) and switching
+# it in (projecting the command onto it) usually cost inside the loop, microseconds (measured on
+# the pour paths, p50 / p90: 57 / 77 and 97 / 106; unpickled and projected in Python they were
+# 172 / 240 and 153 / 195). A cycle with less time left than that leaves it to the next one, but
+# at most MAX_DEFERRED cycles in a row (on a machine whose every cycle is that slow, answers
+# still come in; each deferral also delays the next request).
+READ_US = 120.0
+SWITCH_US = 150.0
 MAX_DEFERRED = 2
 
 
@@ -225,14 +226,15 @@ class AsyncReplans:
     def step(
         self, i: int, ctrl: CartesianController, obs: ObstacleState, budget_us: float = math.inf
     ) -> None:
-        """One control step's share: switch in the answer read last step; or read (unpickle)
-        the answer that arrived; or look whether one has arrived and, if it is usable, ask at
-        once for the next plan, based on it and from the command's place on it (from the
-        answer's numbers alone: the planner works while the loop reads and switches); or ask
-        again. Reading and switching (projecting the command onto the new path) each cost about
-        0.2 ms inside the loop, so they happen in two steps, never one, and only in a step with
-        `budget_us` left for them (READ_US, SWITCH_US; else a later step does it): the join pose
-        lies at least 1 cm ahead, the command moves under 0.3 mm a step."""
+        """One control step's share: switch in the answer read last step; or read the answer
+        that arrived (copy it out, rebuild its path); or look whether one has arrived and, if it
+        is usable, ask at once for the next plan, based on it and from the command's place on
+        it (from the answer's numbers alone: the planner works while the loop reads and
+        switches); or ask again. Reading and switching (projecting the command onto the new
+        path) cost about 0.06 and 0.1 ms inside the loop; they happen in two steps, never one,
+        and only in a step with `budget_us` left for them (READ_US, SWITCH_US; else a later
+        step does it): the join pose lies at least 1 cm ahead, the command moves under 0.3 mm a
+        step."""
         cmd = ctrl.timing.last_command
         if cmd is None:
             return

@@ -239,6 +239,72 @@ def spline_poses(s, stops, brk, piece_iv, coef):
 
 
 @njit(cache=True)
+def _pose_tangent(coef, brk, lo, hi, s, out):
+    """PosePath.evaluate(s, 1, 0, piece)[:4] into out (13,): position, unit quaternion, dp/ds,
+    omega_s, in the interval of [lo, hi) holding s (the end ones beyond)."""
+    i = max(lo + np.searchsorted(brk[lo:hi], s, side="right") - 1, lo)
+    x = s - brk[i]
+    x2 = x * x
+    v = np.empty(7)
+    d = np.empty(7)
+    for k in range(7):
+        c0, c1, c2, c3 = coef[i, 0, k], coef[i, 1, k], coef[i, 2, k], coef[i, 3, k]
+        v[k] = c0 * x2 * x + c1 * x2 + c2 * x + c3
+        d[k] = 3.0 * c0 * x2 + 2.0 * c1 * x + c2
+    qw, qx, qy, qz = v[3], v[4], v[5], v[6]
+    aw, ax, ay, az = d[3], d[4], d[5], d[6]
+    n2 = qw * qw + qx * qx + qy * qy + qz * qz
+    inv = 1.0 / math.sqrt(n2)
+    g = 2.0 / n2
+    out[0], out[1], out[2] = v[0], v[1], v[2]
+    out[3], out[4], out[5], out[6] = qw * inv, qx * inv, qy * inv, qz * inv
+    out[7], out[8], out[9] = d[0], d[1], d[2]
+    out[10] = g * (qw * ax - aw * qx - (ay * qz - az * qy))
+    out[11] = g * (qw * ay - aw * qy - (az * qx - ax * qz))
+    out[12] = g * (qw * az - aw * qz - (ax * qy - ay * qx))
+
+
+@njit(cache=True)
+def _rotvec_between(a, b, r):
+    """r = the rotation vector of a[3:7] * conj(b) (unit quaternions, w first; shorter way)."""
+    aw, ax, ay, az = a[3], a[4], a[5], a[6]
+    bw, bx, by, bz = b[0], b[1], b[2], b[3]
+    w = aw * bw + ax * bx + ay * by + az * bz
+    x = -aw * bx + ax * bw - ay * bz + az * by
+    y = -aw * by + ax * bz + ay * bw - az * bx
+    z = -aw * bz - ax * by + ay * bx + az * bw
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    n = math.sqrt(x * x + y * y + z * z)
+    scale = 2.0 * math.atan2(n, w) / n if n > 1e-9 else 2.0 / max(w, 1e-300)
+    r[0], r[1], r[2] = x * scale, y * scale, z * scale
+
+
+@njit(cache=True)
+def refine_projection(coef, brk, lo, hi, s, s_lo, s_hi, p, q, rho2, iterations):
+    """PosePath's projection refined: Gauss-Newton on the scaled pose residual
+    |p(s) - p|^2 + rho^2 |rotvec(q(s) q*)|^2 from s, within [s_lo, s_hi] and the intervals
+    [lo, hi) of one piece. Returns (s, the squared scaled distance there)."""
+    e = np.empty(13)
+    r = np.empty(3)
+    for _ in range(iterations):
+        _pose_tangent(coef, brk, lo, hi, s, e)
+        _rotvec_between(e, q, r)
+        num = e[7] * (e[0] - p[0]) + e[8] * (e[1] - p[1]) + e[9] * (e[2] - p[2])
+        num += rho2 * (e[10] * r[0] + e[11] * r[1] + e[12] * r[2])
+        den = e[7] * e[7] + e[8] * e[8] + e[9] * e[9]
+        den += rho2 * (e[10] * e[10] + e[11] * e[11] + e[12] * e[12])
+        s_new = min(max(s - num / den, s_lo), s_hi)
+        if abs(s_new - s) < 1e-12:
+            break
+        s = s_new
+    _pose_tangent(coef, brk, lo, hi, s, e)
+    _rotvec_between(e, q, r)
+    d2 = (e[0] - p[0]) ** 2 + (e[1] - p[1]) ** 2 + (e[2] - p[2]) ** 2
+    return s, d2 + rho2 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
+
+
+@njit(cache=True)
 def window_min(a, end):
     """min(a[i : end[i] + 1]) for every i (end[i] >= i), NaN winning as in np.minimum: the
     speed cap over the braking look-ahead from each grid point. A plain double loop, since the
@@ -384,6 +450,12 @@ def warm_up() -> None:
     coef = np.ascontiguousarray(c.transpose(1, 0, 2))
     coef.flags.writeable = False  # as a PosePath holds it (numba types read-only arrays apart)
     spline_poses(np.zeros(1), np.ones(1), np.zeros(1), np.array([[0, 1]]), coef)
+    line = coef.copy()
+    line[0, 2, 0] = 1.0  # p_x = s: a unit tangent
+    line.flags.writeable = False
+    brk = np.zeros(1)
+    brk.flags.writeable = False
+    refine_projection(line, brk, 0, 1, 0.0, 0.0, 1.0, np.zeros(3), np.array([1.0, 0, 0, 0]), 1.0, 2)
     turn_rows(np.array([[1.0, 0, 0, 0]]), np.zeros(3), np.ones(1))
     continuous_signs(np.array([[1.0, 0, 0, 0], [-1.0, 0, 0, 0]]))
     speed_caps(x, x, x, x, 1.0, 1.0, 1.0, 1.0)
