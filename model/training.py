@@ -28,8 +28,8 @@ the narrow kernel alone most of the latent box saturated; with both (scales 0.25
 between neighbouring demonstrations were too low and its geodesics differed from 3 of the 8
 demos by more than 15 mm (DTW), with 0.1 and 0.6 from none (largest 12.1 mm). pour uses 0.1
 and 0.6 too: with 0.25 and 1.0 the geodesics of its group 0 rose straight from the start to the
-carry 20 cm above it (DTW 110-125 mm), with 0.1 and 0.6 the largest is 16.6 mm (0.15: 3 of 15
-over 15 mm; 0.075: group 0 cut across again).
+carry 20 cm above it (DTW 110-125 mm), with 0.1 and 0.6 the largest was 16.6 mm (0.15: 3 of 15
+over 15 mm; 0.075: group 0 cut across again); the shipped model, trained with seed 1, 12.1 mm.
 """
 
 from __future__ import annotations

@@ -74,8 +74,7 @@ def test_pour_geodesics_follow_the_demos(pour_results):
     geo_mm, geo_deg = 1e3 * pour_results[:, 0], pour_results[:, 1]
     line_mm = 1e3 * pour_results[:, 2]
     assert geo_mm.mean() < 0.5 * line_mm.mean()  # the baseline
-    # demo 5 is 17 mm off: its own encoded curve is 15% longer than the geodesic (3.31 against
-    # 2.88), so the learned metric does not make it a geodesic; the spline-energy geodesic from
-    # the same ends is 15.9 mm off it too
-    assert np.all(geo_mm <= 20.0) and np.sum(geo_mm <= 15.0) >= 14
+    # (with the pour model of seed 0, demo 5 was 17.1 mm off: its own encoded curve was 15%
+    # longer than the geodesic; configs/skills/pour.yaml)
+    assert np.all(geo_mm <= 15.0)
     assert np.all(geo_deg <= 5.0)

@@ -109,8 +109,9 @@ def test_with_a_mirror_graph_the_shorter_half_plane_wins(pour_graph, pour_mirror
     other = GeodesicPlanner(vae, pour_mirror)
     both = GeodesicPlanner(vae, pour_graph, mirror=pour_mirror)
     for d in demos[:5]:
-        lengths = [p.plan(d[0], d[-1]).graph_length for p in (one, other)]
-        assert both.plan(d[0], d[-1]).graph_length == min(lengths)
+        # compared on the smoothed paths' lengths (GeodesicPlanner._finish says why)
+        lengths = [p.plan(d[0], d[-1]).length for p in (one, other)]
+        assert both.plan(d[0], d[-1]).length == min(lengths)
         geo = other.plan(d[0], d[-1])
         assert np.all(geo.latent[:, 0] < 0)  # the mirror graph plans in the other half-plane
 

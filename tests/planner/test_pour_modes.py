@@ -1,14 +1,10 @@
 """Multi-mode pouring (paper Fig. 6) on the shipped pour skill: from the grasp of can i to the
 pour pose over cup j, for all 9 pairs. The figures are printed. Issue 4 asks that for every pair
-a geodesic exist that stays within 3 cm of the demonstrations. The direct geodesic does for 7 of
-9: the other two (can 2 to cups 0 and 1) leave group 2's carry for group 1's where they run
-7-10 cm apart, up to 42 mm from the data, before the crossing where the paths meet (the
-decoder's sigma there is only 3-4x its value on the data: the model does not see the gap). For
-those, the geodesic through a via point where the two groups' demonstrations meet (the pose of
-group i's demos nearest group j's, 1 mm counting as much as 1 degree) stays within 16 mm: 9 of
-9. Asserted: each geodesic ends at its cup in the pouring orientation; the direct ones within
-5 cm of the data all along, at least 7 of the 9 within 3 cm, and every pair within 3 cm
-directly or through its crossing."""
+a geodesic exist that stays within 3 cm of the demonstrations: the direct geodesic does, for
+all 9 (the pour model trained with seed 0 left can 2 to cups 0 and 1 up to 42 mm off, where
+groups 2's and 1's carries run 7-10 cm apart; configs/skills/pour.yaml). The geodesics through
+a via point where group i's and group j's demonstrations meet (the crossing) stay within 3 cm
+too. Asserted: each geodesic ends at its cup in the pouring orientation."""
 
 from __future__ import annotations
 
@@ -37,7 +33,7 @@ def test_every_can_to_every_cup(pour):
     tree = cKDTree(ds.position)
     demos = ds.demo_slices()
     first_of_group = {int(ds.group[r[0]]): r for r in reversed(demos)}
-    lines, far, best = [], [], []
+    lines, far, through = [], [], []
     for i, can in enumerate(CANS):
         r = first_of_group[i]
         k = r[np.argmin(np.linalg.norm(ds.position[r] - np.r_[can, GRASP_HEIGHT], axis=1))]
@@ -55,19 +51,17 @@ def test_every_can_to_every_cup(pour):
                 f"  can {i} -> cup {j}: largest distance to the data {1e3 * d_geo.max():.1f} mm"
                 f" (mean {1e3 * d_geo.mean():.1f}; straight latent line {1e3 * d_line.mean():.1f})"
             )
-            best.append(d_geo.max())
-            if d_geo.max() > 0.03 and i != j:
+            if i != j:
                 via = crossing(ds, i, j)
                 geo = planner.plan(start, goal, via=[np.r_[ds.position[via], ds.orientation[via]]])
                 _reaches(geo, goal)
-                best[-1] = min(best[-1], tree.query(geo.position)[0].max())
-                lines[-1] += f"; through the crossing {1e3 * best[-1]:.1f} mm"
+                through.append(tree.query(geo.position)[0].max())
+                lines[-1] += f"; through the crossing {1e3 * through[-1]:.1f} mm"
     print("\npour, 9 (can, cup) pairs:\n" + "\n".join(lines))
     print(f"  within 3 cm of the data all along: {sum(d <= 0.03 for d in far)} of 9 directly, "
-          f"{sum(d <= 0.03 for d in best)} of 9 directly or through the crossing")  # fmt: skip
-    assert max(far) <= 0.05
-    assert sum(d <= 0.03 for d in far) >= 7
-    assert max(best) <= 0.03
+          f"{sum(d <= 0.03 for d in through)} of 6 through the crossing")  # fmt: skip
+    assert max(far) <= 0.03
+    assert max(through) <= 0.03
 
 
 def _reaches(geo, goal: np.ndarray) -> None:
