@@ -45,14 +45,16 @@ def pack_answer(ans: PlanAnswer) -> np.ndarray:
 
 
 def unpack_answer(flat: np.ndarray, limits: TimingLimits) -> PlanAnswer:
-    """The answer `pack_answer` packed into `flat` (kept: the path, latent curve and goal are
-    views of it), its path for `limits` (those the planner built it with)."""
+    """The answer `pack_answer` packed into `flat`, its path for `limits` (those the planner
+    built it with). The path's arrays are views of `flat`; the latent curve and the goal are
+    copies, so that a record of latent curves (replan_loop.CurveLog) does not keep the paths'
+    60 kB each alive."""
     path_id, based_on, n_path, n_latent, n_goal = (int(v) for v in flat[[0, 1, 5, 6, 7]])
     start_s, join_s, ms = flat[2:5].tolist()
     if len(flat) != HEADER + n_path + 2 * n_latent + n_goal:
         raise ValueError(f"a packed answer of {len(flat)} numbers does not match its header")
     k = HEADER + n_path
     path = PosePath.from_array(flat[HEADER:k], limits) if n_path else None
-    latent = flat[k : k + 2 * n_latent].reshape(n_latent, 2) if n_latent else None
-    goal = flat[k + 2 * n_latent :] if n_goal else None
+    latent = flat[k : k + 2 * n_latent].reshape(n_latent, 2).copy() if n_latent else None
+    goal = flat[k + 2 * n_latent :].copy() if n_goal else None
     return PlanAnswer(path_id, based_on, start_s, join_s, path, ms, latent, goal)

@@ -20,6 +20,8 @@ def test_packed_answer_is_the_same_answer(kind: str) -> None:
     numbers = (back.path_id, back.based_on, back.start_s, back.join_s, back.ms)
     assert numbers == (7, 3, 0.125, 0.25, 4.5)
     assert np.array_equal(back.latent, latent) and np.array_equal(back.goal, goal)
+    # kept apart from the path's buffer: a record of latent curves must not keep paths alive
+    assert back.latent.base is None and back.goal.base is None
     got = back.path
     assert got.stops == path.stops and got.n_pieces == path.n_pieces
     assert got.limits is LIM and got.rho == path.rho
