@@ -50,10 +50,11 @@ def spheres_on_demo(x: np.ndarray, free, n: int) -> list[Sphere]:
 
 
 def walled_off(planner: GeodesicPlanner, spheres: list[Sphere], start, goal) -> bool:
-    """Whether the spheres cut the learned manifold's decoded surface even when the graph is
-    cut at well under the required r + 1 cm (r + 3 mm): then no geodesic can keep r + 1 cm and
-    the planner is right to refuse."""
-    planner.set_obstacles(spheres, hard=True, clearance=0.002)
+    """Whether the spheres cut the learned manifold's decoded surface through: even with the
+    graph cut exactly at r (only the nodes that decode inside a sphere removed), no path is
+    left, so no geodesic can keep r + 1 cm, nor even stay outside the spheres, and the planner
+    is right to refuse."""
+    planner.set_obstacles(spheres, hard=True, clearance=0.0)
     try:
         planner.plan(start, goal)
     except PlanningError:
