@@ -4,12 +4,12 @@ The control side writes a request (the id of the path it tracks, the command's a
 speed on it, the obstacles' centres and radii) into a small shared control block and bumps a
 counter; the planner process, waiting on its own core, sees it, plans, packs its PlanAnswer
 into one flat float array (controller.answer_packing, some 60 kB) in one of two shared answer
-blocks, writes the answer's few numbers (its path
-id, the path it is based on, its start and join arc lengths) into the control block and bumps
-the answer counter, which the loop reads between control steps. Both blocks are mapped before the
-fork; at most one request is in flight. From the numbers alone (`peek`) the loop can ask for the
-next plan at once and read the answer (`fetch`) a cycle or two later, when it has the time:
-the planner works meanwhile, and the next answer goes into the other block.
+blocks, writes the answer's few numbers (its path id, the path it is based on, its start and
+join arc lengths) into the control block and bumps the answer counter, which the loop reads
+between control steps. Both blocks are mapped before the fork; at most one request is in flight.
+From the numbers alone (`peek`) the loop can ask for the next plan at once and read the answer
+(`fetch`) a cycle or two later, when it has the time: the planner works meanwhile, and the next
+answer goes into the other block.
 No system call on the control side: through a pipe, the request cost 117 us and the poll 17 us a
 step inside the loop (a wake-up of the other core on this VM), reading the answer from a socket
 160-200 us. The planner side joins each new geodesic onto the path the request names
@@ -102,21 +102,20 @@ def _send(conn: Connection, sh: _Shared, answer: object) -> None:
     seq = int(sh.ints[_ANS_SEQ]) + 1
     block = sh.blocks[seq % 2]
     if isinstance(answer, PlanAnswer):
-        flat = pack_answer(answer)
+        data: np.ndarray | bytes = pack_answer(answer)
         sh.ints[_ANS_ID] = answer.path_id if answer.path is not None else -1
         sh.ints[_ANS_BASED] = answer.based_on
         sh.answer[_ANS_START], sh.answer[_ANS_JOIN] = answer.start_s, answer.join_s
-        how, size = _PACKED, flat.nbytes
+        how = _PACKED
     else:
         data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
         sh.ints[_ANS_ID] = -2
-        how, size = _PICKLED, len(data)
+        how = _PICKLED
+    size = memoryview(data).nbytes
     if size > len(block):
         how = _PIPED
-    elif how == _PACKED:
-        np.ndarray((len(flat),), np.float64, buffer=block)[:] = flat
     else:
-        block[:size] = data
+        block[:size] = data  # the float array's bytes, or the pickle's
     sh.ints[_ANS_SIZE] = size
     sh.ints[_ANS_HOW] = how
     sh.ints[_ANS_SEQ] = seq

@@ -142,7 +142,7 @@ class PosePath:
         "_grid_pos",
         "_grid_quat",
         "_grid_s",
-        "_grid_s_list",
+        "_grid_s_view",
         "_lim",
         "_lookahead",
         "_piece_grid",
@@ -289,9 +289,9 @@ class PosePath:
             brk.extend(x[:-1].tolist())
             coef.append(np.transpose(c, (1, 0, 2)))  # (intervals, 4, 7), highest power first
             piece_iv.append((lo, len(brk)))
-        self._brk = brk
         self._brk_array = np.array(brk)
         self._brk_array.flags.writeable = False
+        self._brk = memoryview(self._brk_array)
         self._coef = np.ascontiguousarray(np.concatenate(coef, axis=0))
         self._coef.flags.writeable = False
         self._piece_iv = tuple(piece_iv)
@@ -323,15 +323,19 @@ class PosePath:
         self._lookahead += 0.002
         win = [lookahead_min(g, cap, self._lookahead) for g, cap in zip(grids, caps, strict=True)]
         self._grid_s = np.concatenate(grids)
-        self._grid_s_list = self._grid_s.tolist()
         self._grid_cap = np.concatenate(caps)
-        self._win_cap = np.concatenate(win).tolist()
+        win_cap = np.concatenate(win)
         self._grid_pos = np.concatenate(pos)
         self._grid_quat = np.concatenate(quat)
         self._grid_piece = np.concatenate(piece_of)
         self._piece_grid = tuple(piece_grid)
-        for a in (self._grid_s, self._grid_cap, self._grid_pos, self._grid_quat, self._grid_piece):
+        for a in (self._grid_s, self._grid_cap, win_cap, self._grid_pos, self._grid_quat,
+                  self._grid_piece):  # fmt: skip
             a.flags.writeable = False
+        # bisected and indexed every step: memoryviews give Python floats on indexing, as lists
+        # would, and from_array makes them without building the 900 float objects of lists
+        self._grid_s_view = memoryview(self._grid_s)
+        self._win_cap = memoryview(win_cap)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -397,7 +401,7 @@ class PosePath:
         if piece is None:
             piece = self.piece_of(s)
         lo, hi = self._piece_grid[piece]
-        k = bisect_right(self._grid_s_list, s, lo, hi) - 1
+        k = bisect_right(self._grid_s_view, s, lo, hi) - 1
         return self._win_cap[lo if k < lo else k]
 
     def evaluate(
@@ -473,7 +477,7 @@ class PosePath:
         p = np.asarray(position, dtype=float).reshape(3)
         q = np.asarray(quat, dtype=float).reshape(4)
         q = q / np.linalg.norm(q)
-        grid = self._grid_s_list
+        grid = self._grid_s_view
         n = len(grid)
         if near is not None:
             k = min(max(bisect_right(grid, near) - 1, 0), n - 1)
@@ -494,7 +498,7 @@ class PosePath:
 
     def _best_of(self, p: Array, q: Array, cands: list[int]) -> tuple[float, float]:
         """(s, squared scaled distance) of the best refinement from the grid points `cands`."""
-        best_s, best_d = self._grid_s_list[cands[0]], math.inf
+        best_s, best_d = self._grid_s_view[cands[0]], math.inf
         for c in cands:
             s, d = self._refine(p, q, c)
             if d < best_d:
@@ -509,9 +513,9 @@ class PosePath:
         in the control loop whenever a new path is switched in; 43 us in Python)."""
         piece = int(self._grid_piece[k])
         glo, ghi = self._piece_grid[piece]
-        lo = self._grid_s_list[max(k - 1, glo)]
-        hi = self._grid_s_list[min(k + 1, ghi - 1)]
-        s = self._grid_s_list[k] if s0 is None else min(max(s0, lo), hi)
+        lo = self._grid_s_view[max(k - 1, glo)]
+        hi = self._grid_s_view[min(k + 1, ghi - 1)]
+        s = self._grid_s_view[k] if s0 is None else min(max(s0, lo), hi)
         ilo, ihi = self._piece_iv[piece]
         return refine_projection(self._coef, self._brk_array, ilo, ihi, s, lo, hi, p, q,
                                  self._rho**2, iterations)  # fmt: skip
@@ -526,16 +530,15 @@ class PosePath:
         head = (n_iv, n_grid, n_pieces, self._rho, self._tangential_acc, self._lookahead)
         ranges = np.array((self._piece_iv, self._piece_grid), dtype=float).ravel()
         parts = (head, self._starts, self._stops, ranges, self._coef, self._grid_s,
-                 self._grid_cap, self._grid_pos, self._grid_quat, self._grid_piece, self._brk,
+                 self._grid_cap, self._grid_pos, self._grid_quat, self._grid_piece, self._brk_array,
                  self._win_cap)  # fmt: skip
         return np.concatenate([np.asarray(a, dtype=float).ravel() for a in parts])
 
     @classmethod
     def from_array(cls, flat: Array, limits: TimingLimits) -> PosePath:
         """The path `to_array` packed, for `limits` (those it was built with). `flat` is kept and
-        made read-only: the path's arrays are views of it, and its breaks, grid and caps, which
-        the timing bisects and indexes every step, are memoryviews of those (Python floats on
-        indexing, as the lists the constructor makes, without making 900 float objects)."""
+        made read-only: the path's arrays, and the memoryviews of its breaks, grid and caps, are
+        views of it."""
         n_iv, n_grid, n_p = (int(v) for v in flat[:3].tolist())
         k = 6 + 2 * n_p  # past the scalars, the starts and the stops
         r = k + 4 * n_p  # past the pieces' interval and grid ranges
@@ -561,7 +564,7 @@ class PosePath:
         path._brk_array, o = flat[o : o + n_iv], o + n_iv
         path._brk = memoryview(path._brk_array)
         path._win_cap = memoryview(flat[o : o + n_grid])
-        path._grid_s_list = memoryview(path._grid_s)
+        path._grid_s_view = memoryview(path._grid_s)
         path._splines = []
         return path
 

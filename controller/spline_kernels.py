@@ -239,35 +239,21 @@ def spline_poses(s, stops, brk, piece_iv, coef):
 
 
 @njit(cache=True)
-def _pose_tangent(coef, brk, lo, hi, s, out):
-    """PosePath.evaluate(s, 1, 0, piece)[:4] into out (13,): position, unit quaternion, dp/ds,
-    omega_s, in the interval of [lo, hi) holding s (the end ones beyond)."""
+def _pose_tangent(coef, brk, lo, hi, s, v, w, dw):
+    """The spline's value, first and second derivative rows v (3, 7) and omega_s, omega_s'
+    (w, dw) at s, in the interval of [lo, hi) holding s (the end ones beyond); coef (m, 4, 7)
+    as a PosePath holds it. Returns |Q|^2."""
     i = max(lo + np.searchsorted(brk[lo:hi], s, side="right") - 1, lo)
-    x = s - brk[i]
-    x2 = x * x
-    v = np.empty(7)
-    d = np.empty(7)
-    for k in range(7):
-        c0, c1, c2, c3 = coef[i, 0, k], coef[i, 1, k], coef[i, 2, k], coef[i, 3, k]
-        v[k] = c0 * x2 * x + c1 * x2 + c2 * x + c3
-        d[k] = 3.0 * c0 * x2 + 2.0 * c1 * x + c2
-    qw, qx, qy, qz = v[3], v[4], v[5], v[6]
-    aw, ax, ay, az = d[3], d[4], d[5], d[6]
-    n2 = qw * qw + qx * qx + qy * qy + qz * qz
-    inv = 1.0 / math.sqrt(n2)
-    g = 2.0 / n2
-    out[0], out[1], out[2] = v[0], v[1], v[2]
-    out[3], out[4], out[5], out[6] = qw * inv, qx * inv, qy * inv, qz * inv
-    out[7], out[8], out[9] = d[0], d[1], d[2]
-    out[10] = g * (qw * ax - aw * qx - (ay * qz - az * qy))
-    out[11] = g * (qw * ay - aw * qy - (az * qx - ax * qz))
-    out[12] = g * (qw * az - aw * qz - (ax * qy - ay * qx))
+    _value_and_derivatives(coef.transpose(1, 0, 2), i, s - brk[i], v)
+    return _angular(v, w, dw)
 
 
 @njit(cache=True)
-def _rotvec_between(a, b, r):
-    """r = the rotation vector of a[3:7] * conj(b) (unit quaternions, w first; shorter way)."""
-    aw, ax, ay, az = a[3], a[4], a[5], a[6]
+def _rotvec_between(v, n2, b, r):
+    """r = the rotation vector of q * conj(b), q the unit quaternion of the value row v[0]
+    (|Q|^2 = n2) and b unit (w first); the shorter way."""
+    inv = 1.0 / math.sqrt(n2)
+    aw, ax, ay, az = v[0, 3] * inv, v[0, 4] * inv, v[0, 5] * inv, v[0, 6] * inv
     bw, bx, by, bz = b[0], b[1], b[2], b[3]
     w = aw * bw + ax * bx + ay * by + az * bz
     x = -aw * bx + ax * bw - ay * bz + az * by
@@ -285,22 +271,25 @@ def refine_projection(coef, brk, lo, hi, s, s_lo, s_hi, p, q, rho2, iterations):
     """PosePath's projection refined: Gauss-Newton on the scaled pose residual
     |p(s) - p|^2 + rho^2 |rotvec(q(s) q*)|^2 from s, within [s_lo, s_hi] and the intervals
     [lo, hi) of one piece. Returns (s, the squared scaled distance there)."""
-    e = np.empty(13)
+    v = np.empty((3, 7))
+    w = np.empty(3)
+    dw = np.empty(3)
     r = np.empty(3)
     for _ in range(iterations):
-        _pose_tangent(coef, brk, lo, hi, s, e)
-        _rotvec_between(e, q, r)
-        num = e[7] * (e[0] - p[0]) + e[8] * (e[1] - p[1]) + e[9] * (e[2] - p[2])
-        num += rho2 * (e[10] * r[0] + e[11] * r[1] + e[12] * r[2])
-        den = e[7] * e[7] + e[8] * e[8] + e[9] * e[9]
-        den += rho2 * (e[10] * e[10] + e[11] * e[11] + e[12] * e[12])
+        n2 = _pose_tangent(coef, brk, lo, hi, s, v, w, dw)
+        _rotvec_between(v, n2, q, r)
+        num = rho2 * (w[0] * r[0] + w[1] * r[1] + w[2] * r[2])
+        den = rho2 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+        for k in range(3):
+            num += v[1, k] * (v[0, k] - p[k])
+            den += v[1, k] * v[1, k]
         s_new = min(max(s - num / den, s_lo), s_hi)
         if abs(s_new - s) < 1e-12:
             break
         s = s_new
-    _pose_tangent(coef, brk, lo, hi, s, e)
-    _rotvec_between(e, q, r)
-    d2 = (e[0] - p[0]) ** 2 + (e[1] - p[1]) ** 2 + (e[2] - p[2]) ** 2
+    n2 = _pose_tangent(coef, brk, lo, hi, s, v, w, dw)
+    _rotvec_between(v, n2, q, r)
+    d2 = (v[0, 0] - p[0]) ** 2 + (v[0, 1] - p[1]) ** 2 + (v[0, 2] - p[2]) ** 2
     return s, d2 + rho2 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
 
 
