@@ -317,6 +317,7 @@ def _run(
         sc, cfg, seed, log, ctrl, pos_err, ori_err, collisions, contact_steps, table_contacts
     )
     summary["skill"] = sc.skill
+    summary["goal_pose"] = [float(v) for v in goal]
     summary["obstacle_radius_m"] = obstacles.radius.tolist()
     if replans is not None:
         summary["planner"] = replans.finish()
