@@ -1,9 +1,10 @@
 """One control step, state in, torque out: timing -> impedance -> distances -> safety QP.
 
-Never waits for anything and never returns a non-finite or out-of-range torque: a failed QP falls
-back to the relaxed QP (controller.relaxed_qp: the barriers soft, the torque window hard), and if
-that fails too, or an intermediate result is non-finite, to braking (damping within the torque
-window); each counted, with its reason.
+Never waits for anything and never returns a non-finite or out-of-range torque. The safety QP
+(controller.safety_qp) lets the obstacle and table barriers give way when they cannot hold (the
+joint and torque limits hard); where the joint limits and the torque window disagree, or a result
+is non-finite, it brakes (damping within the torque window); each such step counted, with its
+reason.
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ class StepInfo:
     path_done: bool
     part_us: dict[str, float] = field(default_factory=dict)
     obstacle_active: bool = False  # the QP's obstacle-distance constraint held the arm back
-    relaxed: bool = False  # a fallback step that sent the relaxed QP's torque (else it braked)
+    relaxed: bool = False  # a fallback step whose barriers gave way (else it braked)
     table_clearance: float = np.inf  # m: the capsules' smallest distance to the table top
 
 
@@ -68,7 +69,8 @@ class ControllerCounters:
     qp_fallbacks: int = 0
     # why each fallback: ProxSuite's status (e.g. PROXQP_MAX_ITER_REACHED) or "non-finite"
     fallback_reasons: dict[str, int] = field(default_factory=dict)
-    relaxed: int = 0  # of the fallbacks: the relaxed QP's torque sent (the others braked)
+    relaxed: int = 0  # of the fallbacks: the barriers gave way, the joint limits held
+    braked_by_clipping: int = 0  # of the others: the braking QP failed too, damping clipped
     numerical_faults: int = 0
     timing_errors: int = 0
 
@@ -157,6 +159,7 @@ class CartesianController:
         window = self.torque_limit.bounds(self.tau_prev)
         fallback = active = relaxed = False
         reason = "non-finite"
+        sol = None
         if all_finite(tau_imp):
             ctx = StepContext(dyn, self.tau_prev, obstacles, pairs, self.barrier_margin)
             sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric, self.force_infeasible)
@@ -171,9 +174,10 @@ class CartesianController:
             c.fallback_reasons[reason] = c.fallback_reasons.get(reason, 0) + 1
             fallback = True
             relaxed = relaxed and all_finite(tau)
-            if relaxed:  # the barriers as nearly kept as the torque window allows
+            if relaxed:  # the barriers as nearly kept as the hard limits allow
                 c.relaxed += 1
-            else:
+            elif not (sol is not None and sol.braked and all_finite(tau)):
+                c.braked_by_clipping += 1
                 tau = self.brake_torque(window)
         tau = clip_to(tau, window)
         self.tau_prev = tau

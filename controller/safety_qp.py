@@ -6,8 +6,15 @@ subject to every constraint's rows; tau = M ddq + C dq + g is sent. With w = 0 t
 to the impedance torque in the M^-1 metric (DESIGN.md section 5); w > 0 (`task_weight`) adds the
 TCP-acceleration error in the Lambda metric, so that the filter prefers null-space corrections
 (an elbow swings away from an obstacle instead of dragging the TCP off its path).
-Fixed problem size (unused rows are padded with free bounds) so one ProxSuite object is reused
-with warm starts.
+
+The obstacle and table barriers share one slack with an exact penalty (controller.slack_qp): when
+they can hold, the answer is the strict problem's; when they cannot (an obstacle faster than the
+torque window lets the arm retreat), they give way by as little as the hard rows allow. The
+joint position and velocity bounds and the torque window are never softened here. Should those
+disagree among themselves, a second QP brakes (damping, tau = M (-c dq) + C dq + g as closely as
+the torque window allows, the joint bounds soft); should that fail too, the controller brakes by
+clipping. Fixed problem size (unused rows are padded with free bounds) so each ProxSuite object is
+reused with warm starts.
 """
 
 from __future__ import annotations
@@ -16,56 +23,47 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from proxsuite import proxqp
 
-from controller.constraints import INF, ObstacleDistance, StepContext, TableClearance
+from controller.constraints import INF, ObstacleDistance, StepContext, TableClearance, TorqueLimit
 from controller.kernels import qp_objective
-from controller.relaxed_qp import RelaxedQP, finite_solution
 from controller.robot_config import QPConfig
+from controller.slack_qp import SlackQP
 
 ACTIVE_DUAL = 1e-6  # a row whose multiplier exceeds this binds (100x the configured eps_abs)
+SLACK_TOLERANCE = 1e-6  # m/s^2: a larger slack means the barriers gave way this step
+RELAXED = "barriers_relaxed"  # the fallback reason of a step whose barriers gave way
 
 
 @dataclass
 class QPSolution:
-    ok: bool
+    ok: bool  # every row held: the strict problem's solution
     tau: np.ndarray
     ddq: np.ndarray
-    status: str
+    status: str  # ProxSuite's status, or RELAXED
     iterations: int
     obstacle_active: bool = False  # an obstacle-distance row binds: the QP holds the arm back
-    relaxed: bool = False  # not solved, but the relaxed problem was (controller.relaxed_qp)
-    slack: float = 0.0  # then: the barriers' largest violation, m/s^2 or rad/s^2
+    relaxed: bool = False  # solved with the barriers giving way by `slack`
+    slack: float = 0.0  # then: the barriers' largest violation, m/s^2
+    braked: bool = False  # not solved: the braking QP's torque (within the torque window)
 
 
 class SafetyQP:
-    """Holds one ProxSuite dense QP with box constraints on ddq and `n_rows` general rows."""
+    """The constraints' rows (box constraints on ddq and `n_rows` general rows) and the two
+    ProxSuite QPs that solve them (controller.slack_qp; PrimalDualLDLT, measured ~35% faster than
+    ProxSuite's automatic choice here)."""
 
     def __init__(self, nv: int, n_rows: int, cfg: QPConfig, constraints: Sequence[object]) -> None:
         self.nv, self.n_rows = nv, n_rows
         self.constraints = list(constraints)
         self.task_weight = cfg.task_weight
-        # PrimalDualLDLT: measured ~35% faster than the automatic choice (PrimalLDLT) here
-        self.qp = proxqp.dense.QP(
-            nv, 0, n_rows, True, proxqp.dense.HessianType.Dense,
-            proxqp.dense.DenseBackend.PrimalDualLDLT,
-        )  # fmt: skip
-        s = self.qp.settings
-        s.eps_abs = cfg.eps_abs
-        s.eps_rel = 0.0
-        s.eps_primal_inf = cfg.eps_primal_infeasible
-        s.max_iter = cfg.max_iter
-        s.max_iter_in = cfg.max_iter_inner
-        s.frequence_infeasibility_check = 1
-        s.verbose = False
-        self._initialised = False
         self.C = np.zeros((n_rows, nv))
         self.l = np.full(n_rows, -INF)
         self.u = np.full(n_rows, INF)
         self.l_box = np.full(nv, -INF)
         self.u_box = np.full(nv, INF)
         self._distance_rows = slice(0, 0)  # the obstacle-distance constraint's rows, this step
-        self._barrier_rows = slice(0, 0)  # those and the table's: the relaxed QP's soft rows
+        self._torque_rows = slice(0, 0)  # the torque window's rows
+        self._barrier_rows = slice(0, 0)  # those and the table's: the QP's soft rows
         kinds = [isinstance(c, (ObstacleDistance, TableClearance)) for c in self.constraints]
         if any(kinds) and not all(kinds[kinds.index(True) :]):
             raise ValueError("safety QP: the barrier constraints must come last (one soft block)")
@@ -74,7 +72,14 @@ class SafetyQP:
             for c, k in zip(self.constraints, kinds, strict=True)
         ]
         self._rows_used = 0  # rows [0, _rows_used) hold last step's constraints; the rest are free
-        self.relaxed = RelaxedQP(nv, n_rows, cfg.eps_abs, cfg.eps_primal_infeasible)
+        self.main = SlackQP(nv, n_rows, cfg.eps_abs, cfg.eps_primal_infeasible, cfg.max_iter,
+                            cfg.max_iter_inner)  # fmt: skip
+        self.brake = SlackQP(nv, n_rows, cfg.eps_abs, cfg.eps_primal_infeasible, cfg.max_iter,
+                             cfg.max_iter_inner, soft_box=True)  # fmt: skip
+        self.brake_damping = cfg.brake_damping
+        self._C_brake = np.zeros((n_rows, nv))
+        self._l_brake = np.full(n_rows, -INF)
+        self._u_brake = np.full(n_rows, INF)
 
     def assemble(self, ctx: StepContext) -> None:
         """Fill C, l, u, l_box, u_box from the constraints (too many rows is an error)."""
@@ -100,6 +105,8 @@ class SafetyQP:
             hi_rows[r : r + m] = hi
             if is_distance:
                 self._distance_rows = slice(r, r + m)
+            if isinstance(con, TorqueLimit):
+                self._torque_rows = slice(r, r + m)
             if is_barrier and soft_start is None:
                 soft_start = r
             r += m
@@ -135,11 +142,11 @@ class SafetyQP:
         task_metric: np.ndarray | None = None,
         infeasible: bool = False,
     ) -> QPSolution:
-        """Closest safe torque to `tau_imp`; `ok` is False if ProxSuite did not solve it.
-        Then the problem with its barriers made soft is solved (controller.relaxed_qp):
-        `relaxed` and its torque if it was, else the failed iterate (never to be sent).
+        """Closest safe torque to `tau_imp`. `ok`: every row held; `relaxed`: the barriers gave
+        way (by `slack`); neither: the hard rows disagree or ProxSuite failed, and `braked` says
+        whether the braking QP answered (else the caller brakes by clipping).
         infeasible: fault injection, the last two rows made contradictory (ddq_0 >= 1 and
-        ddq_0 <= -1), so that ProxSuite really meets a problem it cannot solve."""
+        ddq_0 <= -1) and hard, so that ProxSuite really meets a problem it cannot solve."""
         self.assemble(ctx)
         if infeasible:
             self.C[-2:] = 0.0
@@ -147,46 +154,33 @@ class SafetyQP:
             self.l[-2:], self.u[-2:] = (1.0, -INF), (INF, -1.0)
             self._rows_used = self.n_rows  # the next assemble frees these rows again
         H, g = self.objective(ctx, tau_imp, task_metric)
-        qp = self.qp
-        warm = self._initialised
-        ok = False
-        if warm:
-            qp.update(
-                H,
-                g,
-                None,
-                None,
-                self.C,
-                self.l,
-                self.u,
-                self.l_box,
-                self.u_box,
-                update_preconditioner=False,  # kept from the last init: saves ~40% of the time
-            )
-            qp.solve()
-            ok, ddq = finite_solution(qp)
-        if not ok:
-            # cold start: a fresh init, also the one retry when a warm start failed (after a large
-            # change of the problem, e.g. distance rows leaving, stale duals can stall ProxSuite
-            # or make it misreport infeasibility). NB: ProxSuite 0.8
-            # crashes if WARM_START_WITH_PREVIOUS_RESULT is set before the first solve after init.
-            qp.settings.initial_guess = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
-            qp.init(H, g, None, None, self.C, self.l, self.u, self.l_box, self.u_box)
-            qp.solve()
-            qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-            ok, ddq = finite_solution(qp)
-        res = qp.results
         dyn = ctx.dyn
-        tau = dyn.M @ ddq + dyn.nle
-        self._initialised = ok  # a failed iterate is a poor warm start
-        rows = self._distance_rows
-        active = ok and rows.stop > rows.start and bool(np.any(np.abs(res.z[rows]) > ACTIVE_DUAL))
-        info = res.info
-        sol = QPSolution(ok, tau, ddq, info.status.name, int(info.iter), active)
-        if not ok:
-            sol.relaxed, ddq, sol.slack = self.relaxed.solve(
-                H, g, self.C, self.l, self.u, self.l_box, self.u_box, self._barrier_rows
-            )
-            if sol.relaxed:
-                sol.ddq, sol.tau = ddq, dyn.M @ ddq + dyn.nle
+        main = self.main
+        soft = self._barrier_rows if not infeasible else slice(self._barrier_rows.start,
+                                                               min(self._barrier_rows.stop,
+                                                                   self.n_rows - 2))  # fmt: skip
+        ok, ddq, slack = main.solve(H, g, self.C, self.l, self.u, self.l_box, self.u_box, soft)
+        if ok:
+            strict = slack <= SLACK_TOLERANCE
+            rows = self._distance_rows
+            z = main.qp.results.z
+            active = rows.stop > rows.start and bool(np.any(np.abs(z[rows]) > ACTIVE_DUAL))
+            return QPSolution(strict, dyn.M @ ddq + dyn.nle, ddq,
+                              main.status if strict else RELAXED, main.iterations, active,
+                              relaxed=not strict, slack=slack)  # fmt: skip
+        sol = QPSolution(False, np.full(self.nv, np.nan), ddq, main.status, main.iterations)
+        braked, ddq_b = self._brake(ctx)
+        if braked:
+            sol.braked, sol.ddq, sol.tau = True, ddq_b, dyn.M @ ddq_b + dyn.nle
         return sol
+
+    def _brake(self, ctx: StepContext) -> tuple[bool, np.ndarray]:
+        """Damping, ddq = -c dq, as closely as the torque window allows (hard), in the M metric,
+        with the joint bounds soft: (solved, ddq)."""
+        dyn = ctx.dyn
+        rows = self._torque_rows
+        C, lo, hi = self._C_brake, self._l_brake, self._u_brake
+        C[rows], lo[rows], hi[rows] = self.C[rows], self.l[rows], self.u[rows]
+        g = dyn.M @ (self.brake_damping * dyn.dq)  # -H ddq_b with H = M, ddq_b = -c dq
+        ok, ddq, _ = self.brake.solve(dyn.M, g, C, lo, hi, self.l_box, self.u_box, slice(0, 0))
+        return ok, ddq

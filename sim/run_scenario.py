@@ -199,6 +199,7 @@ def _run(
         "fallback": np.zeros(n, dtype=bool),
         "relaxed": np.zeros(n, dtype=bool),  # of the fallbacks: the relaxed QP's torque sent
         "qp_obstacle_active": np.zeros(n, dtype=bool),  # an obstacle-distance row bound
+        "obstacle_contact": np.zeros(n, dtype=bool),  # an obstacle touches the arm (MuJoCo)
         "step_us": np.zeros(n),
         "obstacle_position": np.zeros((n, k_obs, 3)),
         "cycle_us": np.zeros(n),  # the whole iteration: re-plan poll, control step, sim step
@@ -265,6 +266,7 @@ def _run(
             now = robot.robot_obstacle_contacts()
             collisions += len(now - contacts_now)
             contact_steps += bool(now)
+            log["obstacle_contact"][i] = bool(now)
             contacts_now = now
             on_table = robot.robot_world_contacts(table)
             table_contacts += len(on_table - table_now)
@@ -378,10 +380,22 @@ def realtime_figures(cycle_start: np.ndarray, cycle_us: np.ndarray, dt: float) -
     }
 
 
-def limit_violations(cfg: RobotConfig, log: dict[str, np.ndarray]) -> dict[str, int]:
-    """Control steps at which any joint is beyond its URDF position, velocity or torque limit."""
+AFTER_CONTACT_S = 0.1  # s: a limit violation this soon after an obstacle touched the arm is its
+
+
+def limit_violations(
+    cfg: RobotConfig, log: dict[str, np.ndarray], after_contact: bool = False
+) -> dict[str, int]:
+    """Control steps at which any joint is beyond its URDF position, velocity or torque limit.
+    after_contact: only those while an obstacle touches the arm or within AFTER_CONTACT_S after
+    (the arm pushed by the obstacle, not moved by its torque)."""
     lo, hi = np.array(cfg.position_min), np.array(cfg.position_max)
     q, dq, tau = log["q"], log["dq"], log["tau"]
+    if after_contact:
+        touched = log["obstacle_contact"].astype(float)
+        window = round(AFTER_CONTACT_S / cfg.control_period) + 1
+        near = np.convolve(touched, np.ones(window))[: len(touched)] > 0
+        q, dq, tau = q[near], dq[near], tau[near]
     return {
         "joint_position": int(np.count_nonzero(np.any((q < lo - 1e-6) | (q > hi + 1e-6), axis=1))),
         "joint_velocity": int(
@@ -438,6 +452,8 @@ def summarise(
         "tracking_rms_m": float(np.sqrt(np.mean(track**2))),
         "tracking_rms_deg": float(np.sqrt(np.mean(track_deg**2))),
         "limit_violations": violations,
+        # of those steps: while an obstacle touched the arm or just after (pushed by it)
+        "limit_violations_after_contact": limit_violations(cfg, log, after_contact=True),
         "non_finite": not finite,
         "control": {
             "steps": len(step_us),
@@ -447,7 +463,9 @@ def summarise(
             "deadline_misses": int(np.count_nonzero(step_us > DEADLINE_US)),
             "qp_fallbacks": ctrl.counters.qp_fallbacks,
             "qp_fallback_reasons": dict(ctrl.counters.fallback_reasons),
-            "qp_relaxed": ctrl.counters.relaxed,  # of the fallbacks: not braked (relaxed QP)
+            "qp_relaxed": ctrl.counters.relaxed,  # of the fallbacks: the barriers gave way
+            # of the others (braked): the braking QP failed too, its damping clipped
+            "qp_braked_by_clipping": ctrl.counters.braked_by_clipping,
             # steps at which the QP's obstacle-distance barrier held the arm back (bound)
             "qp_obstacle_active_steps": int(np.count_nonzero(log["qp_obstacle_active"])),
             "numerical_faults": ctrl.counters.numerical_faults,

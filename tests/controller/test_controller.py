@@ -1,5 +1,6 @@
-"""The control step fails safe: an infeasible QP falls back to its relaxed problem or brakes
-(counted), a NaN state never leaks."""
+"""The control step fails safe: barriers that cannot hold give way with the joint and torque
+limits kept, hard limits that disagree brake within the torque window (each counted), a NaN state
+never leaks."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ from controller.controller import CartesianController
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat
-from controller.relaxed_qp import RelaxedQP
+from controller.safety_qp import RELAXED
+from controller.slack_qp import SlackQP
 
 
 def _controller(robot_cfg, panda, q):
@@ -28,23 +30,24 @@ def test_obstacle_inside_the_margin_falls_back_within_limits(robot_cfg, panda):
     ctrl.step(q, dq, ObstacleState.empty())
     tau_prev = ctrl.tau_prev.copy()
     # a sphere appears overlapping the hand, approaching it: no torque in the 1 Nm window
-    # keeps the barrier, so the strict QP fails and the relaxed one (barriers soft) answers
+    # keeps the barrier, so the barriers give way (the joint and torque limits hard)
     tcp = ctrl.dyn.tcp_position
     v = -1.0 * np.ones((1, 3))
     obs = ObstacleState(tcp[None] + [0.0, 0.0, 0.02], v, np.zeros((1, 3)), np.array([0.05]))
     info = ctrl.step(q, dq, obs)
     assert info.fallback and ctrl.counters.qp_fallbacks == 1
-    assert next(iter(ctrl.counters.fallback_reasons)).startswith("PROXQP_")  # its status
+    assert ctrl.counters.fallback_reasons == {RELAXED: 1}
     assert info.relaxed and ctrl.counters.relaxed == 1
     assert np.all(np.isfinite(info.tau))
     assert np.all(np.abs(info.tau) <= np.array(robot_cfg.torque_limit))
     assert np.all(np.abs(info.tau - tau_prev) <= robot_cfg.torque_rate_limit * 1e-3 + 1e-9)
-    # it violates the obstacle barrier rows less than braking would
+    # it violates the obstacle barrier rows less than braking would, and no joint bound at all
     dyn, rows = ctrl.dyn, ctrl.qp._distance_rows
     G, lower = ctrl.qp.C[rows], ctrl.qp.l[rows]
     brake = ctrl.brake_torque(ctrl.torque_limit.bounds(tau_prev))
     sent, braked = (np.linalg.solve(dyn.M, t - dyn.nle) for t in (info.tau, brake))
     assert np.min(G @ sent - lower) > np.min(G @ braked - lower) + 0.1
+    assert np.all(sent >= ctrl.qp.l_box - 1e-6) and np.all(sent <= ctrl.qp.u_box + 1e-6)
     print(
         f"\nbarrier violation: relaxed {-np.min(G @ sent - lower):.2f}, braking "
         f"{-np.min(G @ braked - lower):.2f} m/s^2"
@@ -72,26 +75,49 @@ def test_free_step_follows_the_impedance_torque(robot_cfg, panda):
 
 
 def test_a_relaxed_episode_starts_warm_and_agrees_with_a_cold_solve(robot_cfg, panda):
-    """Held 2 cm inside an overlapping sphere, step after step falls back to the relaxed QP;
-    from the second on it starts from the last solution, to the same answer as a fresh solve of
+    """Held 2 cm inside an overlapping sphere, step after step the barriers give way; from the
+    second step on the QP starts from the last solution, to the same answer as a fresh solve of
     the same problem, in fewer iterations in all."""
     q = np.array(robot_cfg.impedance.posture)
     ctrl = _controller(robot_cfg, panda, q)
     tcp = ctrl.dyn.tcp_position
     obs = ObstacleState(tcp[None] + [0.0, 0.0, 0.02], np.zeros((1, 3)), np.zeros((1, 3)),
                         np.array([0.05]))  # fmt: skip
-    relaxed = ctrl.qp.relaxed
+    main = ctrl.qp.main
     iterations = np.zeros((2, 8), dtype=int)  # warm (as run), cold
     for k in range(8):
-        warm = relaxed._warm
+        warm = main._warm
         info = ctrl.step(q, np.zeros(7), obs)
         assert info.relaxed and warm == (k > 0)
-        nv, qp = relaxed.nv, ctrl.qp
-        cold = RelaxedQP(nv, relaxed.n_rows, qp.qp.settings.eps_abs, qp.qp.settings.eps_primal_inf)
-        ok, ddq, _ = cold.solve(relaxed.H[:nv, :nv], relaxed.g[:nv], qp.C, qp.l, qp.u, qp.l_box,
-                                qp.u_box, qp._distance_rows)  # fmt: skip
+        nv, qp, s = main.nv, ctrl.qp, main.qp.settings
+        cold = SlackQP(nv, main.n_rows, s.eps_abs, s.eps_primal_inf, s.max_iter, s.max_iter_in)
+        ok, ddq, _ = cold.solve(main.H[:nv, :nv], main.g[:nv], qp.C, qp.l, qp.u, qp.l_box,
+                                qp.u_box, qp._barrier_rows)  # fmt: skip
         assert ok
         np.testing.assert_allclose(info.tau, ctrl.dyn.M @ ddq + ctrl.dyn.nle, atol=1e-3)
-        iterations[:, k] = relaxed.qp.results.info.iter, cold.qp.results.info.iter
+        iterations[:, k] = main.qp.results.info.iter, cold.qp.results.info.iter
     print(f"\nrelaxed QP iterations, warm {iterations[0].tolist()}, cold {iterations[1].tolist()}")
     assert iterations[0, 1:].sum() < 0.8 * iterations[1, 1:].sum()  # measured 84 against 146
+
+
+def test_joint_limits_and_torque_window_in_conflict_brake_within_the_window(robot_cfg, panda):
+    """A joint driven past its velocity margin with the torque window too narrow to turn it back
+    this step: no torque satisfies the hard rows, so the braking QP answers (damping with the
+    joint bounds soft): within the torque window, decelerating the joint, counted with
+    ProxSuite's status."""
+    q = np.array(robot_cfg.impedance.posture)
+    dq = np.zeros(7)
+    dq[6] = 2.55  # over the QP's 0.9 x 2.61 rad/s: its velocity bound asks for ddq_7 <= -10
+    ctrl = _controller(robot_cfg, panda, q)
+    ctrl.step(q, dq, ObstacleState.empty())
+    ctrl.dyn.update(q, dq)
+    ctrl.tau_prev = ctrl.dyn.nle + np.r_[np.zeros(6), 6.0]  # accelerating joint 7 hard
+    tau_prev = ctrl.tau_prev.copy()
+    info = ctrl.step(q, dq, ObstacleState.empty())
+    assert info.fallback and not info.relaxed
+    reason = next(iter(ctrl.counters.fallback_reasons))
+    assert reason.startswith("PROXQP_") and ctrl.counters.braked_by_clipping == 0
+    assert np.all(np.abs(info.tau - tau_prev) <= robot_cfg.torque_rate_limit * 1e-3 + 1e-9)
+    ddq = np.linalg.solve(ctrl.dyn.M, info.tau - ctrl.dyn.nle)
+    ddq_before = np.linalg.solve(ctrl.dyn.M, tau_prev - ctrl.dyn.nle)
+    assert ddq[6] < ddq_before[6] - 1.0  # turning back as fast as the window allows
