@@ -31,7 +31,8 @@ UNSAFE_SLACK = 0.002  # m: a run is unsafe below margin - this
 COLUMNS = (
     "index", "name", "scenario", "seed", "skill", "start_kind", "obstacles", "motions",
     "liveness", "guaranteed", "outcome", "min_clearance_m", "collisions", "table_contacts",
-    "position_limit_steps", "velocity_limit_steps", "torque_limit_steps", "qp_fallbacks",
+    "position_limit_steps", "velocity_limit_steps", "torque_limit_steps",
+    "limit_steps_after_contact", "qp_fallbacks",
     "qp_relaxed", "qp_braked", "qp_max_iter", "qp_infeasible", "goal_reached", "goal_error_m",
     "goal_error_deg", "time_to_goal_s", "duration_s", "safety_margin_m",
     "fastest_obstacle_speed_near_arm", "step_us_max", "reason",
@@ -69,13 +70,13 @@ def skill_world(skill: str):
     return SkillWorld(skill, ds, planner, cfg, build_panda_model(cfg), ik_seed)
 
 
-def draw_campaign(skill: str, runs: int, seed: int, out: Path, first: int = 0) -> list[dict]:
+def draw_campaign(world, runs: int, seed: int, out: Path, first: int = 0) -> list[dict]:
     """Draw scenarios first .. first + runs - 1 and write each as out/scenarios/<name>.yaml.
     Returns one job per run: the file, the run seed, the obstacle-free path, what was drawn."""
     from sim.scenario import Scenario
     from sim.scenario_draw import draw_scenario
 
-    world = skill_world(skill)
+    skill = world.skill
     folder = out / "scenarios"
     folder.mkdir(parents=True, exist_ok=True)
     jobs = []
@@ -166,6 +167,10 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
         "guaranteed_unsafe_runs": len(unsafe),
         "unguaranteed_unsafe_runs": sum(_unsafe(r) for r in ran if not r["guaranteed"]),
         "limit_violation_runs": sum(r["outcome"] == "limit_violation" for r in ran),
+        # runs whose only limit steps came while or just after an obstacle hit the arm
+        "pushed_past_limit_runs": sum(
+            r["outcome"] != "limit_violation" and r["limit_steps_after_contact"] > 0 for r in ran
+        ),
         "transient_runs": len(transient),
         "parked_runs": len(parked),
         "goal_reached_transient": rate(transient),
@@ -205,7 +210,8 @@ def write_table(rows: list[dict], file: Path) -> None:
 def read_table(file: Path) -> list[dict]:
     """Rows of a campaign.csv (numbers and booleans parsed back), to merge campaigns."""
     ints = {"index", "seed", "obstacles", "collisions", "table_contacts", "position_limit_steps",
-            "velocity_limit_steps", "torque_limit_steps", "qp_fallbacks", "qp_relaxed",
+            "velocity_limit_steps", "torque_limit_steps", "limit_steps_after_contact",
+            "qp_fallbacks", "qp_relaxed",
             "qp_braked", "qp_max_iter", "qp_infeasible"}  # fmt: skip
     floats = {"min_clearance_m", "goal_error_m", "goal_error_deg", "time_to_goal_s",
               "duration_s", "safety_margin_m", "fastest_obstacle_speed_near_arm",
@@ -257,11 +263,13 @@ def campaign_figure(rows: list[dict], file: Path, guaranteed_speed: float) -> No
         fig.savefig(tmp, dpi=100)
 
 
-def run_campaign(skill: str, runs: int, seed: int, out: Path, workers: int = 2,
+def run_campaign(world, runs: int, seed: int, out: Path, workers: int = 2,
                  ray_address: str | None = None, progress: bool = True,
                  on_row: Callable[[dict], None] | None = None) -> dict:  # fmt: skip
-    """Draw, run and summarise a campaign into `out`; returns campaign.json's content."""
-    jobs = draw_campaign(skill, runs, seed, out)
+    """Draw, run and summarise a campaign of `world`'s skill (skill_world) into `out`; returns
+    campaign.json's content."""
+    skill = world.skill
+    jobs = draw_campaign(world, runs, seed, out)
     rows_iter = run_ray(jobs, out, ray_address) if ray_address else run_local(jobs, out, workers)
     rows = []
     for row in tqdm(rows_iter, total=len(jobs), desc=f"campaign {skill}", unit="run",
@@ -269,9 +277,14 @@ def run_campaign(skill: str, runs: int, seed: int, out: Path, workers: int = 2,
         rows.append(row)
         if on_row is not None:
             on_row(row)
+    return write_outputs(rows, out, {"skill": skill, "seed": seed})
+
+
+def write_outputs(rows: list[dict], out: Path, extra: dict | None = None) -> dict:
+    """campaign.csv, campaign.json (returned) and campaign.png of `rows` into `out`."""
     write_table(rows, out / "campaign.csv")
     summary = summarise_campaign(rows)
-    summary.update(skill=skill, seed=seed)
+    summary.update(extra or {})
     with atomic_target(out / "campaign.json", ".json") as tmp:
         Path(tmp).write_text(json.dumps(summary, indent=2) + "\n")
     campaign_figure(rows, out / "campaign.png", GUARANTEED_SPEED)

@@ -89,10 +89,18 @@ def time_to_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> 
     return float(log["time"][first])
 
 
+def commanded_violations(summary: dict[str, Any]) -> int:
+    """Steps beyond a joint limit that no obstacle contact explains (the arm's own doing)."""
+    return sum(summary["limit_violations"].values()) - sum(
+        summary["limit_violations_after_contact"].values()
+    )
+
+
 def outcome(summary: dict[str, Any], margin: float) -> str:
-    """The run's class, worst first: limit_violation, collision, below_margin (clearance under
-    margin - 2 mm), reached (the goal within tolerance), stopped_short."""
-    if sum(summary["limit_violations"].values()) > 0 or summary["non_finite"]:
+    """The run's class, worst first: limit_violation (beyond a joint or torque limit by the
+    controller's own torque, not pushed there by an obstacle), collision, below_margin
+    (clearance under margin - 2 mm), reached (the goal within tolerance), stopped_short."""
+    if commanded_violations(summary) > 0 or summary["non_finite"]:
         return "limit_violation"
     if summary["collisions"] > 0 or summary["table_contacts"] > 0:
         return "collision"
@@ -139,6 +147,7 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         position_limit_steps=s["limit_violations"]["joint_position"],
         velocity_limit_steps=s["limit_violations"]["joint_velocity"],
         torque_limit_steps=s["limit_violations"]["torque"],
+        limit_steps_after_contact=sum(s["limit_violations_after_contact"].values()),
         qp_fallbacks=c["qp_fallbacks"],
         qp_relaxed=c["qp_relaxed"],
         qp_braked=c["qp_fallbacks"] - c["qp_relaxed"],

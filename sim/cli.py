@@ -166,6 +166,8 @@ COMMANDS = {
     "train": "train a skill's VAE (geoskill train --skill NAME --out MODEL.pt)",
     "plot": "draw the latent space of a model (geoskill plot --model MODEL.pt --out FIG.png)",
     "geodesic": "plan a geodesic between two poses (geoskill geodesic --model M.pt --start ...)",
+    "campaign": "run random scenarios around a skill (geoskill campaign --skill NAME --runs N "
+    "--out DIR)",
 }
 
 
@@ -237,6 +239,10 @@ def geoskill(argv: list[str] | None = None) -> int:
         from sim.demos_cli import demos_main
 
         return demos_main(rest)
+    if command == "campaign":
+        from sim.campaign_cli import campaign_main
+
+        return campaign_main(rest)
     if command == "geodesic":
         from sim.geodesic_cli import geodesic_main
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from controller.interface import ObstacleState
 from controller.robot_config import RobotConfig
 from controller.robot_model import build_panda_model
 from model.config_io import ConfigError
@@ -60,3 +61,33 @@ def _given_poses(sc: Scenario) -> list[tuple[str, tuple[float, ...]]]:
     if sc.replace_path is not None:
         out += [(f"replace_path.poses[{i}]", p) for i, p in enumerate(sc.replace_path.poses)]
     return out
+
+
+def start_overlap_problem(
+    cfg: RobotConfig, q0: np.ndarray, obstacles: ObstacleState, margin: float
+) -> str | None:
+    """Why the run cannot start safely, or None: an obstacle that at t = 0 is already within the
+    safety margin of a link (exact capsule-sphere surface distance, python-fcl). No torque can
+    keep a margin that is broken before the first step; such a run is refused, not counted."""
+    from controller.dynamics import RobotDynamics
+    from controller.link_distances import LinkDistances
+
+    if len(obstacles) == 0:
+        return None
+    panda = build_panda_model(cfg)
+    dyn = RobotDynamics(panda)
+    dyn.update(np.asarray(q0, dtype=float), np.zeros(7))
+    ld = LinkDistances(panda, cfg.capsules)
+    ld.place(dyn)
+    n_caps = len(cfg.capsules)
+    pairs = ld.compute(obstacles, np.inf, n_caps * len(obstacles), n_caps)
+    worst = int(np.argmin(pairs.distance))
+    d = float(pairs.distance[worst])
+    if d >= margin:
+        return None
+    k = int(pairs.obstacle[worst])
+    link = cfg.capsules[int(pairs.capsule[worst])].label
+    c = ", ".join(f"{v:.3f}" for v in obstacles.position[k])
+    return (f"obstacles[{k}] (radius {obstacles.radius[k]:g} m at ({c}) at t = 0) is "
+            f"{1e3 * d:.1f} mm from {link}, inside the safety margin ({1e3 * margin:.0f} mm): "
+            "the run cannot start safely")  # fmt: skip

@@ -22,11 +22,13 @@ from controller.replan_loop import AsyncReplans, LockstepReplans, rate_while_mov
 from controller.replanner import Replanner, ReplanSettings
 from controller.robot_config import RobotConfig
 from controller.robot_model import PandaModel, build_panda_model
+from model.config_io import ConfigError
 from sim.fault_report import fault_report
 from sim.faults import FaultInjector
 from sim.mujoco_robot import MujocoPanda
 from sim.panda_scene import build_scene
 from sim.resident_memory import resident_mb
+from sim.run_checks import start_overlap_problem
 from sim.scenario import GeodesicPath, Scenario
 
 DEADLINE_US = 1000.0
@@ -163,6 +165,8 @@ def _run(
     faults = FaultInjector(sc.faults, dt, seed)
     faults.hide_until_they_appear(track)
     motion = plan_motion(sc, cfg, panda, track.state(0), source or sc.name)
+    if (why := start_overlap_problem(cfg, motion.q0, track.state(0), sc.safety_margin)) is not None:
+        raise ConfigError(f"{source or sc.name}: {why}")
     scene = build_scene(cfg, obstacles.radius.tolist())
     robot = MujocoPanda(scene)
     robot.set_joint_state(motion.q0)
@@ -380,31 +384,41 @@ def realtime_figures(cycle_start: np.ndarray, cycle_us: np.ndarray, dt: float) -
     }
 
 
-AFTER_CONTACT_S = 0.1  # s: a limit violation this soon after an obstacle touched the arm is its
+AFTER_CONTACT_S = 0.1  # s: a limit excursion that begins this soon after a contact is its
 
 
 def limit_violations(
     cfg: RobotConfig, log: dict[str, np.ndarray], after_contact: bool = False
 ) -> dict[str, int]:
     """Control steps at which any joint is beyond its URDF position, velocity or torque limit.
-    after_contact: only those while an obstacle touches the arm or within AFTER_CONTACT_S after
-    (the arm pushed by the obstacle, not moved by its torque)."""
+    after_contact: only the steps of excursions (consecutive steps beyond a limit) that began
+    while the arm was pushed: an obstacle touching it, the AFTER_CONTACT_S after, and the braking
+    that follows without a break until the controller has the arm back within its own bounds
+    (the arm moved by the obstacle, not by its torque)."""
     lo, hi = np.array(cfg.position_min), np.array(cfg.position_max)
     q, dq, tau = log["q"], log["dq"], log["tau"]
-    if after_contact:
-        touched = log["obstacle_contact"].astype(float)
-        window = round(AFTER_CONTACT_S / cfg.control_period) + 1
-        near = np.convolve(touched, np.ones(window))[: len(touched)] > 0
-        q, dq, tau = q[near], dq[near], tau[near]
-    return {
-        "joint_position": int(np.count_nonzero(np.any((q < lo - 1e-6) | (q > hi + 1e-6), axis=1))),
-        "joint_velocity": int(
-            np.count_nonzero(np.any(np.abs(dq) > np.array(cfg.velocity_limit), axis=1))
-        ),
-        "torque": int(
-            np.count_nonzero(np.any(np.abs(tau) > np.array(cfg.torque_limit) + 1e-9, axis=1))
-        ),
+    beyond = {
+        "joint_position": np.any((q < lo - 1e-6) | (q > hi + 1e-6), axis=1),
+        "joint_velocity": np.any(np.abs(dq) > np.array(cfg.velocity_limit), axis=1),
+        "torque": np.any(np.abs(tau) > np.array(cfg.torque_limit) + 1e-9, axis=1),
     }
+    if not after_contact:
+        return {k: int(np.count_nonzero(v)) for k, v in beyond.items()}
+    touched = log["obstacle_contact"]
+    braking = log["fallback"] & ~log["relaxed"]
+    window = round(AFTER_CONTACT_S / cfg.control_period)
+    pushed = np.zeros(len(touched), dtype=bool)
+    since = window + 1  # steps since the last contact
+    for i in range(len(touched)):
+        since = 0 if touched[i] else since + 1
+        pushed[i] = since <= window or (braking[i] and i > 0 and pushed[i - 1])
+    out = {}
+    for key, v in beyond.items():
+        starts = np.flatnonzero(v & ~np.r_[False, v[:-1]])
+        ends = np.flatnonzero(v & ~np.r_[v[1:], False])
+        out[key] = int(sum(e - b + 1 for b, e in zip(starts, ends, strict=True)
+                           if pushed[b]))  # fmt: skip
+    return out
 
 
 def summarise(

@@ -11,6 +11,8 @@ any one of them can be drawn again without the others. What is drawn:
 - goal: a demonstration's last pose (grasp) or a group's last pose (pour: the start near group
   i's can and the goal group j's pour, (i, j) = the k-th of the 9 pairs, so any 9 consecutive
   runs hold all 9);
+- the duration: 1.5 x the time the controller's path timing takes along the obstacle-free
+  geodesic, plus 3 s;
 - 0-4 spheres (uniform), radius 2-6 cm (uniform), each moving `static`, `linear` (crossing the
   path at a peak speed of 0.05-1.0 m/s; in a third of them it stops on the path instead),
   `circle`, `oscillate` or `wander` (uniform; the moving ones' peak speeds 0.05-1.0 m/s), placed
@@ -49,7 +51,7 @@ SAFETY_MARGIN = 0.03  # m, every drawn scenario's
 NEAR_PATH = 0.05  # m beyond the radius: "near the path"
 MIDDLE_LINKS = (3, 4, 5)  # capsule indices of panda_link3 .. panda_link5
 WORKSPACE = np.array([[0.1, -0.6, 0.05], [0.8, 0.6, 0.8]])  # m: "anywhere" (x, y, z lower; upper)
-TCP_SPEED = 0.25  # m/s: the robot's commanded TCP speed limit, for the run's duration
+DURATION_FACTOR, DURATION_SLACK = 1.5, 3.0  # a run lasts 1.5 x the free motion's time + 3 s
 REDRAWS = 50
 
 
@@ -88,20 +90,27 @@ class SkillWorld:
         except ValueError:
             return None
 
-    def start_clearance(self, q0: np.ndarray, centre: np.ndarray, radius: float) -> float:
-        """The smallest capsule-sphere surface distance at configuration q0 (exact)."""
-        self.dyn.update(q0, np.zeros(7))
-        self.distances.place(self.dyn)
-        z = np.zeros((1, 3))
-        obs = ObstacleState(np.array([centre]), z, z.copy(), np.array([radius]))
-        return float(self.distances.compute(obs, 10.0, 16, 16).min_distance)
-
     def link_points(self, q0: np.ndarray) -> np.ndarray:
         """(k, 3) the middle links' capsule midpoints at q0, world frame."""
         self.dyn.update(q0, np.zeros(7))
         self.distances.place(self.dyn)
         d = self.distances
         return np.array([0.5 * (d.a_world[i] + d.b_world[i]) for i in MIDDLE_LINKS])
+
+
+def nominal_time(world: SkillWorld, start: np.ndarray, goal: np.ndarray) -> float:
+    """Seconds the controller's path timing takes from `start` to `goal` without obstacles
+    (the first path the run would follow, timed by the same Ruckig limits, no robot)."""
+    from controller.path_timing import PathTiming
+    from controller.replanner import Replanner
+
+    path = Replanner(world.planner, goal, world.cfg.timing).first_path(start, ObstacleState.empty())
+    timing = PathTiming(world.cfg.timing, world.cfg.control_period)
+    timing.set_path(path)
+    steps = 0
+    while not timing.step().done and steps < 600_000:
+        steps += 1
+    return steps * world.cfg.control_period
 
 
 def _slerp(q0: np.ndarray, q1: np.ndarray, u: float) -> np.ndarray:
@@ -259,7 +268,7 @@ def draw_scenario(world: SkillWorld, seed: int, index: int) -> tuple[dict, dict]
     world.planner.set_obstacles([], hard=False)
     geo = world.planner.plan(start["pose"], goal)
     path = geo.position
-    duration = round(max(8.0, 1.6 * float(geo.arc_length[-1]) / TCP_SPEED + 4.0), 1)
+    duration = round(DURATION_FACTOR * nominal_time(world, start["pose"], goal) + DURATION_SLACK, 1)
     links = world.link_points(start["q0"])
     n_obs = int(rng.integers(0, MAX_OBSTACLES + 1))
     obstacles, drawn = [], []
@@ -292,9 +301,13 @@ def draw_scenario(world: SkillWorld, seed: int, index: int) -> tuple[dict, dict]
 
 
 def _clear_at_start(world: SkillWorld, q0: np.ndarray, spec: dict) -> bool:
-    """Whether a sphere keeps the safety margin (plus 1 cm) from every link at t = 0."""
+    """Whether a sphere keeps the safety margin plus 1 cm from every link at t = 0 (what
+    `run-controller` checks, sim.run_checks.start_overlap_problem, with room to spare)."""
     from sim.obstacle_motion import ObstacleSpec, motion_at
+    from sim.run_checks import start_overlap_problem
 
     o = ObstacleSpec.model_validate(spec)
     p, _, _ = motion_at(o.motion, 0.0)
-    return world.start_clearance(q0, p, o.radius) > SAFETY_MARGIN + 0.01
+    z = np.zeros((1, 3))
+    obs = ObstacleState(np.array([p]), z, z.copy(), np.array([o.radius]))
+    return start_overlap_problem(world.cfg, q0, obs, SAFETY_MARGIN + 0.01) is None
