@@ -33,6 +33,23 @@ SLACK_LINEAR = 1e4  # mu relative to the largest diagonal entry of H: an exact p
 SLACK_QUADRATIC = 10.0  # rho relative to it: keeps the problem strictly convex in s
 
 
+ALIGN = 64  # bytes: every array handed to ProxSuite starts on a cache line
+
+
+def aligned_full(shape: int | tuple[int, ...], value: float) -> np.ndarray:
+    """np.full(shape, value) whose data starts on an ALIGN-byte boundary. Eigen's vectorised
+    loops over a mapped array peel its unaligned head, so the order of its sums, and the last
+    bits of ProxSuite's answer, would otherwise depend on where malloc put the array, which
+    differs from one process to the next (and a run with many fallbacks amplifies a last bit
+    into a different run)."""
+    n = int(np.prod(shape))
+    raw = np.empty(n + ALIGN // 8, dtype=np.float64)
+    start = (-raw.ctypes.data % ALIGN) // 8
+    out = raw[start : start + n].reshape(shape)
+    out.fill(value)
+    return out
+
+
 class SlackQP:
     """A ProxSuite dense QP over (ddq, s) for the rows of a SafetyQP (sizes fixed)."""
 
@@ -56,13 +73,13 @@ class SlackQP:
         s.eps_abs, s.eps_rel, s.eps_primal_inf = eps_abs, 0.0, eps_primal_inf
         s.max_iter, s.max_iter_in, s.verbose = max_iter, max_iter_in, False
         s.frequence_infeasibility_check = 1
-        self.H = np.zeros((nv + 1, nv + 1))
-        self.g = np.zeros(nv + 1)
-        self.C = np.zeros((self.m, nv + 1))
-        self.l = np.full(self.m, -INF)
-        self.u = np.full(self.m, INF)
-        self.l_box = np.full(nv + 1, -INF)
-        self.u_box = np.full(nv + 1, INF)
+        self.H = aligned_full((nv + 1, nv + 1), 0.0)
+        self.g = aligned_full(nv + 1, 0.0)
+        self.C = aligned_full((self.m, nv + 1), 0.0)
+        self.l = aligned_full(self.m, -INF)
+        self.u = aligned_full(self.m, INF)
+        self.l_box = aligned_full(nv + 1, -INF)
+        self.u_box = aligned_full(nv + 1, INF)
         self.l_box[nv] = 0.0  # s >= 0
         if soft_box:
             eye = np.eye(nv)
@@ -72,6 +89,7 @@ class SlackQP:
         self._warm = False  # the last solve succeeded: start the next from it
         self.status = "not solved"
         self.iterations = 0
+        self.cold_starts = 0  # solves that began cold (the first, and after a failed one)
 
     def solve(
         self,
@@ -110,6 +128,7 @@ class SlackQP:
         if not ok:  # cold: a fresh init, also the one retry of a warm start that failed (stale
             # duals after a large change of the problem can stall ProxSuite). NB: ProxSuite 0.8
             # crashes if WARM_START_WITH_PREVIOUS_RESULT is set before the first solve after init.
+            self.cold_starts += 1
             qp.settings.initial_guess = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
             qp.init(self.H, self.g, None, None, self.C, self.l, self.u, self.l_box, self.u_box)
             ok, x = self._solve()

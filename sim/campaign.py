@@ -124,14 +124,15 @@ def run_local(jobs: list[dict], out: Path, workers: int) -> Iterator[dict]:
             yield f.result()
 
 
-def run_ray(jobs: list[dict], out: Path, address: str) -> Iterator[dict]:
+def run_ray(jobs: list[dict], out: Path, address: str, num_cpus: int | None = None
+            ) -> Iterator[dict]:  # fmt: skip
     """Rows as they finish, each run a Ray task of one CPU on the cluster at `address`
-    (`auto`: the one this machine belongs to; `local`: a new one on this machine). Every node
-    needs geoskill installed and `out` on a shared file system."""
+    (`auto`: the one this machine belongs to; `local`: a new one on this machine, of `num_cpus`
+    CPUs). Every node needs geoskill installed and `out` on a shared file system."""
     import ray
 
     if address == "local":
-        ray.init(include_dashboard=False, log_to_driver=False)
+        ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
     else:
         ray.init(address=address, include_dashboard=False, log_to_driver=False)
     try:

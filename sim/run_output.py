@@ -35,3 +35,26 @@ def write_run(
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return out_dir
+
+
+# What a run records of the wall clock (step and cycle times, memory): everything else in a
+# lock-step run folder is a function of the scenario and the seed alone, to the byte.
+WALL_CLOCK_LOG = ("step_us", "cycle_us", "replan_us", "rss_mb")
+WALL_CLOCK_LOG_PREFIX = "part_us_"
+WALL_CLOCK_SUMMARY = {
+    "": ("wall_time_s",),
+    "control": ("step_us_p50", "step_us_p99", "step_us_max", "deadline_misses"),
+    "planner": ("replan_ms_p50", "replan_ms_p99", "replan_ms_max"),
+}
+
+
+def without_wall_clock(summary: dict[str, Any], log: dict[str, np.ndarray]) -> tuple[dict, dict]:
+    """(summary, log) of a run with its wall-clock fields left out (copies)."""
+    s = json.loads(json.dumps(summary))
+    for section, keys in WALL_CLOCK_SUMMARY.items():
+        part = s if section == "" else s.get(section, {})
+        for k in keys:
+            part.pop(k, None)
+    kept = {k: v for k, v in log.items()
+            if k not in WALL_CLOCK_LOG and not k.startswith(WALL_CLOCK_LOG_PREFIX)}  # fmt: skip
+    return s, kept

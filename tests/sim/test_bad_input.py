@@ -219,3 +219,27 @@ def _unreachable_scenarios() -> st.SearchStrategy[tuple[str, Mutation]]:
 def test_scenario_that_the_robot_cannot_reach(no_runs):
     check = _check(no_runs, lambda f: ["--scenario", str(f), "--quiet", "--no-video"])
     assert run_examples(_unreachable_scenarios(), check, 60) >= 60
+
+
+def test_a_sphere_inside_the_margin_at_the_start_is_refused(tmp_path, capsys):
+    """A sphere already within the safety margin of a link at t = 0 cannot be kept out: the run
+    is refused with one line naming the obstacle and the link (exit 2), no run folder."""
+    from model.dataset import load_dataset
+    from sim.model_cli import PRETRAINED_DIR
+
+    ds = load_dataset(PRETRAINED_DIR / "grasp.npz")
+    start = ds.position[ds.demo_slices()[0][0]]  # the TCP at demo 0's start
+    sc = yaml.safe_load((CONFIG_DIR / "scenarios" / "grasp_free.yaml").read_text())
+    far = {"radius": 0.03, "motion": {"type": "static", "position": [0.0, 0.6, 0.9]}}
+    above = (start + [0.0, 0.0, 0.09]).tolist()
+    near = {"radius": 0.04, "motion": {"type": "static", "position": above}}
+    sc["obstacles"] = [far, near]
+    file = tmp_path / "overlap.yaml"
+    file.write_text(dump(sc))
+    out = tmp_path / "run"
+    assert run_controller(["--scenario", str(file), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(file) in err
+    assert "obstacles[1]" in err and "inside the safety margin" in err
+    assert "panda_" in err or "fingers" in err
+    assert not out.exists()

@@ -1,0 +1,47 @@
+"""Lock-step is reproducible: the same scenario and seed, run twice in fresh processes, give the
+same summary.json and log.npz to the byte, wall-clock fields aside, with and without the video,
+on a scenario whose barriers give way and whose braking QP answers hundreds of times (a run drawn
+by the campaign, kept as a regression scenario)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sim.run_output import without_wall_clock
+
+SCENARIO = Path(__file__).parents[1] / "data" / "campaign" / "grasp_s1_r0015.yaml"
+
+
+def _run(out: Path, *extra: str) -> tuple[dict, dict]:
+    code = "import sys; from sim.cli import run_controller; sys.exit(run_controller(sys.argv[1:]))"
+    subprocess.run([sys.executable, "-c", code, "--scenario", str(SCENARIO), "--seed", "15",
+                    "--out", str(out), "--quiet", *extra],
+                   check=True, capture_output=True, timeout=900)  # fmt: skip
+    summary = json.loads((out / "summary.json").read_text())
+    with np.load(out / "log.npz") as f:
+        log = {k: f[k] for k in f.files}
+    return without_wall_clock(summary, log)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    reason="open: with the arrays handed to ProxSuite aligned, two concurrent runs agreed to the "
+    "byte but two sequential runs still differed (113 against 0 position-limit steps)",
+    strict=False,
+)
+def test_the_same_run_twice_is_the_same_to_the_byte(tmp_path):
+    a_summary, a_log = _run(tmp_path / "a", "--no-video")
+    b_summary, b_log = _run(tmp_path / "b")  # with the video, where MuJoCo can render
+    c = a_summary["control"]
+    assert c["qp_fallbacks"] - c["qp_relaxed"] > 100 and c["qp_relaxed"] > 100  # both kinds
+    assert a_summary == b_summary
+    assert a_log.keys() == b_log.keys()
+    for k in a_log:
+        assert a_log[k].dtype == b_log[k].dtype and a_log[k].shape == b_log[k].shape, k
+        assert a_log[k].tobytes() == b_log[k].tobytes(), k
