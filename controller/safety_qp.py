@@ -30,7 +30,10 @@ from controller.robot_config import QPConfig
 from controller.slack_qp import SlackQP
 
 ACTIVE_DUAL = 1e-6  # a row whose multiplier exceeds this binds (100x the configured eps_abs)
-SLACK_TOLERANCE = 1e-6  # m/s^2: a larger slack means the barriers gave way this step
+# m/s^2: a larger slack means the barriers gave way this step. An active soft row that could hold
+# comes out of ProxSuite with a slack of a few 1e-6 (its tolerance after its own scaling):
+# nothing a barrier acceleration of order 1-100 m/s^2 notices.
+SLACK_TOLERANCE = 1e-4
 RELAXED = "barriers_relaxed"  # the fallback reason of a step whose barriers gave way
 
 

@@ -29,7 +29,7 @@ from proxsuite import proxqp
 from controller.constraints import INF
 from controller.kernels import all_finite
 
-SLACK_LINEAR = 1e4  # mu relative to the largest diagonal entry of H: an exact penalty
+SLACK_LINEAR = 1e5  # mu relative to the largest diagonal entry of H: an exact penalty
 SLACK_QUADRATIC = 10.0  # rho relative to it: keeps the problem strictly convex in s
 
 
