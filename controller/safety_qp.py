@@ -52,8 +52,7 @@ class QPSolution:
 
 class SafetyQP:
     """The constraints' rows (box constraints on ddq and `n_rows` general rows) and the two
-    ProxSuite QPs that solve them (controller.slack_qp; PrimalDualLDLT, measured ~35% faster than
-    ProxSuite's automatic choice here)."""
+    ProxSuite QPs that solve them (controller.slack_qp)."""
 
     def __init__(self, nv: int, n_rows: int, cfg: QPConfig, constraints: Sequence[object]) -> None:
         self.nv, self.n_rows = nv, n_rows

@@ -24,10 +24,10 @@ solution (an update, not an init).
 from __future__ import annotations
 
 import numpy as np
-from proxsuite import proxqp
 
 from controller.constraints import INF
 from controller.kernels import all_finite
+from controller.proxsuite_build import proxqp
 
 SLACK_LINEAR = 1e5  # mu relative to the largest diagonal entry of H: an exact penalty
 SLACK_QUADRATIC = 10.0  # rho relative to it: keeps the problem strictly convex in s
@@ -37,11 +37,9 @@ ALIGN = 64  # bytes: every array handed to ProxSuite starts on a cache line
 
 
 def aligned_full(shape: int | tuple[int, ...], value: float) -> np.ndarray:
-    """np.full(shape, value) whose data starts on an ALIGN-byte boundary. Eigen's vectorised
-    loops over a mapped array peel its unaligned head, so the order of its sums, and the last
-    bits of ProxSuite's answer, would otherwise depend on where malloc put the array, which
-    differs from one process to the next (and a run with many fallbacks amplifies a last bit
-    into a different run)."""
+    """np.full(shape, value) whose data starts on an ALIGN-byte boundary, so that the arrays
+    ProxSuite maps start alike in every process, wherever malloc puts them (one half of keeping
+    its answers the same to the bit; controller.proxsuite_build is the other)."""
     n = int(np.prod(shape))
     raw = np.empty(n + ALIGN // 8, dtype=np.float64)
     start = (-raw.ctypes.data % ALIGN) // 8
@@ -65,6 +63,7 @@ class SlackQP:
     ) -> None:
         self.nv, self.n_rows, self.soft_box = nv, n_rows, soft_box
         self.m = n_rows + (2 * nv if soft_box else 0)  # the rows, then the joint bounds as rows
+        # PrimalDualLDLT: measured ~35% faster than ProxSuite's automatic choice here
         self.qp = proxqp.dense.QP(
             nv + 1, 0, self.m, True, proxqp.dense.HessianType.Dense,
             proxqp.dense.DenseBackend.PrimalDualLDLT,

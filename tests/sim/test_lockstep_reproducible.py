@@ -6,6 +6,7 @@ by the campaign, kept as a regression scenario)."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -18,11 +19,14 @@ from sim.run_output import without_wall_clock
 SCENARIO = Path(__file__).parents[1] / "data" / "campaign" / "grasp_s1_r0015.yaml"
 
 
-def _run(out: Path, *extra: str) -> tuple[dict, dict]:
+def _run(out: Path, *extra: str, hash_seed: str = "0") -> tuple[dict, dict]:
+    """run-controller in a fresh process; the hash seed moves what the process allocates where
+    (runs in two processes with different seeds used to differ from their first step)."""
     code = "import sys; from sim.cli import run_controller; sys.exit(run_controller(sys.argv[1:]))"
     subprocess.run([sys.executable, "-c", code, "--scenario", str(SCENARIO), "--seed", "15",
                     "--out", str(out), "--quiet", *extra],
-                   check=True, capture_output=True, timeout=900)  # fmt: skip
+                   check=True, capture_output=True, timeout=900,
+                   env={**os.environ, "PYTHONHASHSEED": hash_seed})  # fmt: skip
     summary = json.loads((out / "summary.json").read_text())
     with np.load(out / "log.npz") as f:
         log = {k: f[k] for k in f.files}
@@ -30,14 +34,9 @@ def _run(out: Path, *extra: str) -> tuple[dict, dict]:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    reason="open: with the arrays handed to ProxSuite aligned, two concurrent runs agreed to the "
-    "byte but two sequential runs still differed (113 against 0 position-limit steps)",
-    strict=False,
-)
 def test_the_same_run_twice_is_the_same_to_the_byte(tmp_path):
     a_summary, a_log = _run(tmp_path / "a", "--no-video")
-    b_summary, b_log = _run(tmp_path / "b")  # with the video, where MuJoCo can render
+    b_summary, b_log = _run(tmp_path / "b", hash_seed="1")  # with the video, where it renders
     c = a_summary["control"]
     assert c["qp_fallbacks"] - c["qp_relaxed"] > 100 and c["qp_relaxed"] > 100  # both kinds
     assert a_summary == b_summary
