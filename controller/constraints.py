@@ -76,14 +76,19 @@ class JointPositionLimit:
 
 
 class JointVelocityLimit:
-    """First-order barrier ddq <= gain (dq_max - dq), ddq >= gain (-dq_max - dq)."""
+    """First-order barrier ddq <= gain (dq_max - dq), ddq >= gain (-dq_max - dq), and no more
+    acceleration towards a limit than the torque-rate limit can take back before it
+    (controller.kernels.velocity_barrier_bounds): with that, the joint box and the torque window
+    keep agreeing as a joint nears its velocity limit."""
 
     def __init__(self, cfg: RobotConfig) -> None:
         self.v = cfg.qp.velocity_margin * np.array(cfg.velocity_limit, dtype=float)
         self.gain = float(cfg.qp.velocity_gain)
+        self.rate = float(cfg.torque_rate_limit)
 
     def rows(self, ctx: StepContext) -> Rows:
-        lower, upper = velocity_barrier_bounds(self.v, ctx.dyn.dq, self.gain)
+        lower, upper = velocity_barrier_bounds(self.v, ctx.dyn.dq, self.gain, ctx.dyn.M,
+                                               self.rate)  # fmt: skip
         return None, lower, upper
 
 

@@ -109,15 +109,39 @@ def limit_barrier_bounds(lo, hi, q, dq, k1, k2):
 
 
 @njit(cache=True)
-def velocity_barrier_bounds(v, dq, gain):
-    """Bounds on ddq of the first-order velocity barrier: gain (-v - dq) <= ddq <= gain (v - dq).
+def velocity_barrier_bounds(v, dq, gain, M, rate):
+    """Bounds on ddq of the velocity barrier: gain (-v - dq) <= ddq <= gain (v - dq), and, since
+    the torque changes by at most `rate` (Nm/s), each joint's acceleration only as large as it
+    can still take back before its limit: |ddq_i| <= sqrt(2 j_i (v_i -+ dq_i)). j_i = c / r_i,
+    r_i the sum of |M_ki| over k, is a jerk every joint can have at once: c is the largest with
+    sum_i |M_ki| j_i <= rate for every k (gravity's and Coriolis' own change aside).
     Returns (lower, upper)."""
     n = dq.shape[0]
+    r = np.empty(n)
+    for i in range(n):
+        r[i] = 0.0
+        for k in range(n):
+            r[i] += abs(M[k, i])
+        r[i] = max(r[i], 1e-9)
+    worst = 0.0
+    for k in range(n):
+        t = 0.0
+        for i in range(n):
+            t += abs(M[k, i]) / r[i]
+        worst = max(worst, t)
+    c = rate / max(worst, 1e-9)
     lower = np.empty(n)
     upper = np.empty(n)
     for i in range(n):
-        lower[i] = gain * (-v[i] - dq[i])
-        upper[i] = gain * (v[i] - dq[i])
+        jerk = c / r[i]
+        room_up = v[i] - dq[i]
+        room_down = v[i] + dq[i]
+        upper[i] = gain * room_up
+        if room_up > 0.0:
+            upper[i] = min(upper[i], np.sqrt(2.0 * jerk * room_up))
+        lower[i] = -gain * room_down
+        if room_down > 0.0:
+            lower[i] = max(lower[i], -np.sqrt(2.0 * jerk * room_down))
     return lower, upper
 
 
@@ -277,7 +301,7 @@ def warm_up() -> None:
     qp_objective(M, M, 1.0, z7)
     torque_window(z7 + 1.0, 1.0, z7)
     limit_barrier_bounds(z7, z7, z7, z7, 1.0, 1.0)
-    velocity_barrier_bounds(z7, z7, 1.0)
+    velocity_barrier_bounds(z7, z7, 1.0, M, 1.0)
     a, b = np.zeros((2, 3)), np.ones((2, 3))
     broad_phase(a, b, np.ones(2), pts, np.ones(1), 0.1, 4, 2)
     pair_normals(pts, pts, np.zeros(1), a, b, idx, pts, idx)

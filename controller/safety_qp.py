@@ -7,14 +7,15 @@ to the impedance torque in the M^-1 metric (DESIGN.md section 5); w > 0 (`task_w
 TCP-acceleration error in the Lambda metric, so that the filter prefers null-space corrections
 (an elbow swings away from an obstacle instead of dragging the TCP off its path).
 
-The obstacle and table barriers share one slack with an exact penalty (controller.slack_qp): when
-they can hold, the answer is the strict problem's; when they cannot (an obstacle faster than the
-torque window lets the arm retreat), they give way by as little as the hard rows allow. The
-joint position and velocity bounds and the torque window are never softened here. Should those
-disagree among themselves, a second QP brakes (damping, tau = M (-c dq) + C dq + g as closely as
-the torque window allows, the joint bounds soft); should that fail too, the controller brakes by
-clipping. Fixed problem size (unused rows are padded with free bounds) so each ProxSuite object is
-reused with warm starts.
+Most steps solve this strict problem, warm-started. When it fails, the obstacle and table
+barriers may give way (controller.slack_qp: the least violation the hard rows allow, each kind
+with a slack of its own, the table's dearest; then the closest tracking within it), and the
+following steps start there until the barriers hold again. The joint position and velocity
+bounds and the torque window are never softened here. Should those disagree among themselves,
+a braking QP answers (damping, tau = M (-c dq) + C dq + g, as closely as the torque window
+allows, the joint bounds giving way as little as it allows); should that fail too, the
+controller brakes by clipping. Fixed problem size (unused rows are padded with free bounds) so
+each ProxSuite object is reused with warm starts.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import numpy as np
 from controller.constraints import INF, ObstacleDistance, StepContext, TableClearance, TorqueLimit
 from controller.kernels import qp_objective
 from controller.robot_config import QPConfig
-from controller.slack_qp import SlackQP
+from controller.slack_qp import QPSettings, SlackQP, WarmQP
 
 ACTIVE_DUAL = 1e-6  # a row whose multiplier exceeds this binds (100x the configured eps_abs)
 # m/s^2: a larger slack means the barriers gave way this step. An active soft row that could hold
@@ -35,6 +36,9 @@ ACTIVE_DUAL = 1e-6  # a row whose multiplier exceeds this binds (100x the config
 # nothing a barrier acceleration of order 1-100 m/s^2 notices.
 SLACK_TOLERANCE = 1e-4
 RELAXED = "barriers_relaxed"  # the fallback reason of a step whose barriers gave way
+# the table barrier's squared violation weighs this many times an obstacle's: a static surface
+# the arm must not be pushed into to dodge a sphere
+TABLE_WEIGHT = 1e4
 
 
 @dataclass
@@ -65,7 +69,7 @@ class SafetyQP:
         self.u_box = np.full(nv, INF)
         self._distance_rows = slice(0, 0)  # the obstacle-distance constraint's rows, this step
         self._torque_rows = slice(0, 0)  # the torque window's rows
-        self._barrier_rows = slice(0, 0)  # those and the table's: the QP's soft rows
+        self._table_rows = slice(0, 0)  # the table barrier's rows
         kinds = [isinstance(c, (ObstacleDistance, TableClearance)) for c in self.constraints]
         if any(kinds) and not all(kinds[kinds.index(True) :]):
             raise ValueError("safety QP: the barrier constraints must come last (one soft block)")
@@ -74,10 +78,12 @@ class SafetyQP:
             for c, k in zip(self.constraints, kinds, strict=True)
         ]
         self._rows_used = 0  # rows [0, _rows_used) hold last step's constraints; the rest are free
-        self.main = SlackQP(nv, n_rows, cfg.eps_abs, cfg.eps_primal_infeasible, cfg.max_iter,
-                            cfg.max_iter_inner)  # fmt: skip
-        self.brake = SlackQP(nv, n_rows, cfg.eps_abs, cfg.eps_primal_infeasible, cfg.max_iter,
-                             cfg.max_iter_inner, soft_box=True)  # fmt: skip
+        settings = QPSettings(cfg.eps_abs, cfg.eps_primal_infeasible, cfg.max_iter,
+                              cfg.max_iter_inner)  # fmt: skip
+        self.strict = WarmQP(nv, n_rows, settings)
+        self.main = SlackQP(nv, n_rows, settings, slacks=2)
+        self.brake = SlackQP(nv, n_rows, settings, soft_box=True)
+        self._episode = False  # the last step's barriers gave way: start from the slack QP
         self.brake_damping = cfg.brake_damping
         self._C_brake = np.zeros((n_rows, nv))
         self._l_brake = np.full(n_rows, -INF)
@@ -87,9 +93,8 @@ class SafetyQP:
         """Fill C, l, u, l_box, u_box from the constraints (too many rows is an error)."""
         C, lo_rows, hi_rows, l_box, u_box = self.C, self.l, self.u, self.l_box, self.u_box
         r = 0
-        soft_start = None
         boxed = False
-        for con, is_distance, is_barrier in self._kinds:
+        for con, is_distance, _ in self._kinds:
             G, lo, hi = con.rows(ctx)
             if G is None:
                 if boxed:
@@ -109,8 +114,8 @@ class SafetyQP:
                 self._distance_rows = slice(r, r + m)
             if isinstance(con, TorqueLimit):
                 self._torque_rows = slice(r, r + m)
-            if is_barrier and soft_start is None:
-                soft_start = r
+            if isinstance(con, TableClearance):
+                self._table_rows = slice(r, r + m)
             r += m
         if r < self._rows_used:  # rows filled last step but not this one: free again
             C[r : self._rows_used] = 0.0
@@ -119,7 +124,6 @@ class SafetyQP:
         self._rows_used = r
         if not boxed:
             l_box[:], u_box[:] = -INF, INF
-        self._barrier_rows = slice(r if soft_start is None else soft_start, r)
         # conflicting box bounds (a state already past a barrier): keep the one that brakes
         bad = l_box > u_box
         if bad.any():
@@ -157,24 +161,54 @@ class SafetyQP:
             self._rows_used = self.n_rows  # the next assemble frees these rows again
         H, g = self.objective(ctx, tau_imp, task_metric)
         dyn = ctx.dyn
+        status, iterations = "", 0
+        if not self._episode:
+            ok, ddq = self._solve_strict(H, g)
+            status, iterations = self.strict.status, self.strict.iterations
+            if ok:
+                return QPSolution(True, dyn.M @ ddq + dyn.nle, ddq, status, iterations,
+                                  self._obstacle_binds(self.strict.qp))  # fmt: skip
         main = self.main
-        soft = self._barrier_rows if not infeasible else slice(self._barrier_rows.start,
-                                                               min(self._barrier_rows.stop,
-                                                                   self.n_rows - 2))  # fmt: skip
-        ok, ddq, slack = main.solve(H, g, self.C, self.l, self.u, self.l_box, self.u_box, soft)
+        soft = [self._distance_rows, self._table_rows]
+        if infeasible:  # the contradictory rows stay hard
+            soft = [slice(g_.start, min(g_.stop, self.n_rows - 2)) for g_ in soft]
+        ok, ddq, slack = main.solve(H, g, self.C, self.l, self.u, self.l_box, self.u_box, soft,
+                                    (1.0, TABLE_WEIGHT))  # fmt: skip
+        iterations += main.iterations
         if ok:
             strict = slack <= SLACK_TOLERANCE
-            rows = self._distance_rows
-            z = main.qp.results.z
-            active = rows.stop > rows.start and bool(np.any(np.abs(z[rows]) > ACTIVE_DUAL))
+            if strict and self._episode:  # the barriers hold again: the strict answer
+                self._episode = False
+                ok_s, ddq_s = self._solve_strict(H, g)
+                iterations += self.strict.iterations
+                if ok_s:
+                    return QPSolution(True, dyn.M @ ddq_s + dyn.nle, ddq_s, self.strict.status,
+                                      iterations, self._obstacle_binds(self.strict.qp))  # fmt: skip
+            self._episode = not strict
             return QPSolution(strict, dyn.M @ ddq + dyn.nle, ddq,
-                              main.status if strict else RELAXED, main.iterations, active,
-                              relaxed=not strict, slack=slack)  # fmt: skip
-        sol = QPSolution(False, np.full(self.nv, np.nan), ddq, main.status, main.iterations)
+                              (status or main.status) if strict else RELAXED, iterations,
+                              self._obstacle_binds(main.polish.qp), relaxed=not strict,
+                              slack=slack)  # fmt: skip
+        self._episode = False
+        sol = QPSolution(False, np.full(self.nv, np.nan), ddq, status or main.status, iterations)
         braked, ddq_b = self._brake(ctx)
         if braked:
             sol.braked, sol.ddq, sol.tau = True, ddq_b, dyn.M @ ddq_b + dyn.nle
         return sol
+
+    def _solve_strict(self, H: np.ndarray, g: np.ndarray) -> tuple[bool, np.ndarray]:
+        """Every row hard: (solved, ddq)."""
+        qp = self.strict
+        qp.H[:], qp.g[:], qp.C[:], qp.l[:], qp.u[:] = H, g, self.C, self.l, self.u
+        qp.l_box[:], qp.u_box[:] = self.l_box, self.u_box
+        return qp.solve()
+
+    def _obstacle_binds(self, qp: object) -> bool:
+        """Whether an obstacle-distance row's multiplier in `qp`'s last answer is active."""
+        rows = self._distance_rows
+        if rows.stop <= rows.start:
+            return False
+        return bool(np.any(np.abs(qp.results.z[rows]) > ACTIVE_DUAL))
 
     def _brake(self, ctx: StepContext) -> tuple[bool, np.ndarray]:
         """Damping, ddq = -c dq, as closely as the torque window allows (hard), in the M metric,

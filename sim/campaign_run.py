@@ -5,7 +5,8 @@ fallbacks by kind, goal error, time to goal) and what it sorts runs by: the fast
 speed near the arm (a sphere's speed while its surface is within the QP's influence distance of
 a link) and the liveness class, `parked` (some sphere comes to rest within its radius + the
 safety margin + 5 cm of the obstacle-free geodesic, the demonstrated way from this start to this
-goal) or `transient` (every other run).
+goal, or stays that near it over the whole second half of the run) or `transient` (every other
+run: each sphere near the path only for part of it).
 """
 
 from __future__ import annotations
@@ -41,12 +42,25 @@ def rest_positions(sc: Scenario) -> list[tuple[int, np.ndarray]]:
     return out
 
 
-def liveness_class(sc: Scenario, free_path: np.ndarray) -> str:
+def liveness_class(sc: Scenario, free_path: np.ndarray, positions: np.ndarray | None = None,
+                   times: np.ndarray | None = None) -> str:
     """`parked` if a sphere comes to rest within radius + margin + PARKED_NEAR of the
-    obstacle-free path's positions (N, 3), else `transient`."""
+    obstacle-free path's positions (N, 3), or, given the spheres' logged `positions` (T, K, 3)
+    at `times`, never leaves that neighbourhood over the run's second half (an oscillation or a
+    circle about a point on the path: near it all along, not for part of the run); else
+    `transient`."""
+    def reach(k: int) -> float:
+        return sc.obstacles[k].radius + sc.safety_margin + PARKED_NEAR
+
     for k, c in rest_positions(sc):
-        reach = sc.obstacles[k].radius + sc.safety_margin + PARKED_NEAR
-        if float(np.min(np.linalg.norm(free_path - c, axis=1))) <= reach:
+        if float(np.min(np.linalg.norm(free_path - c, axis=1))) <= reach(k):
+            return "parked"
+    if positions is None or times is None or positions.shape[1] == 0:
+        return "transient"
+    late = positions[times >= 0.5 * times[-1]][::SPEED_EVERY]
+    for k in range(late.shape[1]):
+        gap = np.min(np.linalg.norm(late[:, k, None, :] - free_path[None], axis=2), axis=1)
+        if np.all(gap <= reach(k)):
             return "parked"
     return "transient"
 
@@ -122,7 +136,6 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
     row: dict[str, Any] = {"scenario": scenario_file, "name": sc.name, "seed": seed,
                            "skill": sc.skill, "obstacles": len(sc.obstacles)}  # fmt: skip
     path = np.zeros((0, 3)) if free_path is None else np.asarray(free_path, dtype=float)
-    row["liveness"] = liveness_class(sc, path) if len(path) else "transient"
     moving = [o for o in sc.obstacles if not isinstance(o.motion, StaticMotion)]
     try:
         result = run_scenario(sc, cfg, seed, progress=False, source=scenario_file)
@@ -130,6 +143,8 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         row.update(outcome="refused", reason=str(exc))
         return row
     s, log = result.summary, result.log
+    row["liveness"] = (liveness_class(sc, path, log["obstacle_position"], log["time"])
+                       if len(path) else "transient")  # fmt: skip
     goal = np.asarray(s["goal_pose"], dtype=float)
     s["goal_reached"] = bool(
         s["goal_position_error_m"] <= sc.goal_position_tolerance

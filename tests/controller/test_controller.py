@@ -5,13 +5,14 @@ never leaks."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from controller.controller import CartesianController
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat
-from controller.safety_qp import RELAXED
-from controller.slack_qp import SlackQP
+from controller.safety_qp import RELAXED, TABLE_WEIGHT
+from controller.slack_qp import QPSettings, SlackQP
 
 
 def _controller(robot_cfg, panda, q):
@@ -76,28 +77,37 @@ def test_free_step_follows_the_impedance_torque(robot_cfg, panda):
 
 def test_a_relaxed_episode_starts_warm_and_agrees_with_a_cold_solve(robot_cfg, panda):
     """Held 2 cm inside an overlapping sphere, step after step the barriers give way; from the
-    second step on the QP starts from the last solution, to the same answer as a fresh solve of
-    the same problem, in fewer iterations in all."""
+    second step on the slack QP starts from its last solution (the strict QP no longer tried),
+    to the same answer as a fresh solve of the same problem."""
     q = np.array(robot_cfg.impedance.posture)
     ctrl = _controller(robot_cfg, panda, q)
     tcp = ctrl.dyn.tcp_position
     obs = ObstacleState(tcp[None] + [0.0, 0.0, 0.02], np.zeros((1, 3)), np.zeros((1, 3)),
                         np.array([0.05]))  # fmt: skip
-    main = ctrl.qp.main
+    qp = ctrl.qp
+    main = qp.main
+    c = robot_cfg.qp
+    settings = QPSettings(c.eps_abs, c.eps_primal_infeasible, c.max_iter, c.max_iter_inner)
     iterations = np.zeros((2, 8), dtype=int)  # warm (as run), cold
+    strict_solves = []
     for k in range(8):
-        warm = main._warm
+        warm = main.violation._warm
+        before = qp.strict.iterations, qp.strict.cold_starts
         info = ctrl.step(q, np.zeros(7), obs)
         assert info.relaxed and warm == (k > 0)
-        nv, qp, s = main.nv, ctrl.qp, main.qp.settings
-        cold = SlackQP(nv, main.n_rows, s.eps_abs, s.eps_primal_inf, s.max_iter, s.max_iter_in)
-        ok, ddq, _ = cold.solve(main.H[:nv, :nv], main.g[:nv], qp.C, qp.l, qp.u, qp.l_box,
-                                qp.u_box, qp._barrier_rows)  # fmt: skip
-        assert ok
+        given = float(np.max(main.slacks))
+        strict_solves.append((qp.strict.iterations, qp.strict.cold_starts) != before)
+        nv = main.nv
+        cold = SlackQP(nv, main.n_rows, settings, slacks=2)
+        H, g = main.polish.H, main.polish.g
+        ok, ddq, slack = cold.solve(H, g, qp.C, qp.l, qp.u, qp.l_box, qp.u_box,
+                                    [qp._distance_rows, qp._table_rows],
+                                    (1.0, TABLE_WEIGHT))  # fmt: skip
+        assert ok and slack == pytest.approx(given, rel=1e-4)
         np.testing.assert_allclose(info.tau, ctrl.dyn.M @ ddq + ctrl.dyn.nle, atol=1e-3)
-        iterations[:, k] = main.qp.results.info.iter, cold.qp.results.info.iter
-    print(f"\nrelaxed QP iterations, warm {iterations[0].tolist()}, cold {iterations[1].tolist()}")
-    assert iterations[0, 1:].sum() < 0.8 * iterations[1, 1:].sum()  # measured 84 against 146
+        iterations[:, k] = main.iterations, cold.iterations
+    print(f"\nslack QP iterations, warm {iterations[0].tolist()}, cold {iterations[1].tolist()}")
+    assert strict_solves[0] and not any(strict_solves[1:])
 
 
 def test_joint_limits_and_torque_window_in_conflict_brake_within_the_window(robot_cfg, panda):

@@ -22,9 +22,7 @@ RUNS = {"grasp": (16, 101), "pour": (4, 102)}  # skill: (runs, campaign seed)
 
 
 KNOWN_OPEN = pytest.mark.xfail(
-    reason="open: the campaign still finds runs past a velocity limit (joints at the QP's velocity "
-    "bound when the torque window cannot turn them back), runs below the margin and transient runs "
-    "that stop short (docs/benchmarks.md)",
+    reason="open: some transient runs still stop short of the goal (docs/benchmarks.md)",
     strict=False,
 )
 
@@ -40,14 +38,12 @@ def small_campaign(tmp_path_factory) -> dict[str, tuple[dict, list[dict], Path]]
     return out
 
 
-@KNOWN_OPEN
 def test_no_run_breaks_a_hard_limit(small_campaign):
     for summary, rows, _ in small_campaign.values():
         assert summary["limit_violation_runs"] == 0, [r["name"] for r in rows
                                                       if r["outcome"] == "limit_violation"]
 
 
-@KNOWN_OPEN
 def test_guaranteed_runs_keep_the_margin(small_campaign):
     for summary, rows, _ in small_campaign.values():
         bad = [(r["name"], r["min_clearance_m"], r["collisions"]) for r in rows

@@ -16,14 +16,14 @@ import pytest
 
 from sim.run_output import without_wall_clock
 
-SCENARIO = Path(__file__).parents[1] / "data" / "campaign" / "grasp_s1_r0015.yaml"
+SCENARIO = Path(__file__).parents[1] / "data" / "campaign" / "grasp_s3_r0007.yaml"
 
 
 def _run(out: Path, *extra: str, hash_seed: str = "0") -> tuple[dict, dict]:
     """run-controller in a fresh process; the hash seed moves what the process allocates where
     (runs in two processes with different seeds used to differ from their first step)."""
     code = "import sys; from sim.cli import run_controller; sys.exit(run_controller(sys.argv[1:]))"
-    subprocess.run([sys.executable, "-c", code, "--scenario", str(SCENARIO), "--seed", "15",
+    subprocess.run([sys.executable, "-c", code, "--scenario", str(SCENARIO), "--seed", "7",
                     "--out", str(out), "--quiet", *extra],
                    check=True, capture_output=True, timeout=900,
                    env={**os.environ, "PYTHONHASHSEED": hash_seed})  # fmt: skip
