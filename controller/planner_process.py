@@ -61,10 +61,12 @@ POLL_S = 0.0002  # the planner process looks at the request counter this often w
 # path id (-1: no path, -2: not a PlanAnswer)
 _REQ_SEQ, _ANS_SEQ, _ANS_SIZE, _ANS_HOW, _ANS_ID, _ANS_BASED = range(6)
 _ANS_START, _ANS_JOIN = 0, 1  # the answer's floats
-_KIND, _BASED_ON, _S, _S_DOT, _DELAY, _COUNT = range(6)  # floats, then goal, start, centres, radii
+_KIND, _BASED_ON, _S, _S_DOT, _DELAY, _COUNT = range(6)  # floats, then goal, start, centres,
+# radii, velocities
 _GOAL, _START = slice(6, 13), slice(13, 20)
 _CENTRES = slice(20, 20 + 3 * MAX_OBSTACLES)
 _RADII = slice(_CENTRES.stop, _CENTRES.stop + MAX_OBSTACLES)
+_VELOCITIES = slice(_RADII.stop, _RADII.stop + 3 * MAX_OBSTACLES)
 _PLAN, _LEG, _STOP = 1.0, 2.0, 3.0
 _PICKLED, _PIPED, _PACKED = 0, 1, 2  # how an answer was sent (_ANS_HOW)
 _INTS = 8
@@ -81,10 +83,10 @@ class _Shared:
 
     def __init__(self) -> None:
         n_ints, n_answer = _INTS, _ANS_FLOATS
-        self.control = mmap.mmap(-1, 8 * (n_ints + n_answer + _RADII.stop))
+        self.control = mmap.mmap(-1, 8 * (n_ints + n_answer + _VELOCITIES.stop))
         self.ints = np.ndarray((n_ints,), np.int64, buffer=self.control)
         self.answer = np.ndarray((n_answer,), np.float64, buffer=self.control, offset=8 * n_ints)
-        self.floats = np.ndarray((_RADII.stop,), np.float64, buffer=self.control,
+        self.floats = np.ndarray((_VELOCITIES.stop,), np.float64, buffer=self.control,
                                  offset=8 * (n_ints + n_answer))  # fmt: skip
         self.blocks = (mmap.mmap(-1, ANSWER_BYTES), mmap.mmap(-1, ANSWER_BYTES))
 
@@ -162,8 +164,8 @@ def _serve(conn: Connection, sh: _Shared, replanner: Replanner, cpu: int | None,
         kind, based_on, s, s_dot, delay = f[_KIND], int(f[_BASED_ON]), f[_S], f[_S_DOT], f[_DELAY]
         k = int(f[_COUNT])
         position, radius = f[_CENTRES][: 3 * k].reshape(k, 3), f[_RADII][:k]
-        z = np.zeros_like(position)
-        obstacles = ObstacleState(position, z, z.copy(), radius)
+        velocity = f[_VELOCITIES][: 3 * k].reshape(k, 3)
+        obstacles = ObstacleState(position, velocity, np.zeros_like(position), radius)
         if kind == _STOP:
             _send(conn, sh, replanner.stats)
             return
@@ -232,6 +234,7 @@ class PlannerProcess:
             kind, based_on, s, s_dot, delay, k)  # fmt: skip
         f[_CENTRES][: 3 * k] = obstacles.position.ravel()
         f[_RADII][:k] = obstacles.radius
+        f[_VELOCITIES][: 3 * k] = obstacles.velocity.ravel()
         if goal is not None:
             f[_GOAL], f[_START] = goal, start
         self._sh.ints[_REQ_SEQ] += 1

@@ -47,6 +47,7 @@ def _summary(stats: ReplanStats, late: int, mode: str) -> dict[str, Any]:
         "hard": stats.hard,
         "soft_only": stats.soft,
         "failed": stats.failed,
+        "kept": stats.kept,
         "rejected": stats.rejected,
     }
 

@@ -27,6 +27,8 @@ from controller.spline_kernels import warm_up as warm_up_splines
 from planner.ambient import Sphere
 from planner.geodesic import Geodesic, GeodesicPlanner, PlanningError
 
+MAX_CHECKS = 400  # path samples `clear_ahead` checks at most
+
 
 @dataclass(frozen=True)
 class ReplanSettings:
@@ -41,6 +43,7 @@ class ReplanSettings:
     finish: float = 0.05  # scaled arc length: no re-plans this close to the goal
     moved: float = 0.0001  # m: an obstacle that moved less than this since the last plan has not
     spacing: float = 0.01  # scaled arc length between the samples a path is fitted through
+    keep_clear: bool = True  # keep the tracked path while it keeps out of every sphere
 
 
 @dataclass
@@ -51,6 +54,7 @@ class ReplanStats:
     hard: int = 0  # planned with the hard keep-out
     soft: int = 0  # the keep-out walled the goal off: planned with the soft metric only
     failed: int = 0  # no path (kept tracking the last one)
+    kept: int = 0  # the path being tracked still kept out of every sphere: not re-planned
     rejected: int = 0  # a path with non-finite values (never passed on)
     ms: list[float] = field(default_factory=list)
 
@@ -212,6 +216,10 @@ class Replanner:
         if path is None or path.length - s < st.finish:
             return None
         t0 = time.perf_counter()
+        if st.keep_clear and self.clear_ahead(s, obstacles):
+            self.remember(obstacles)
+            self.stats.kept += 1
+            return None
         join = self.join_at(s, s_dot)
         if join <= s:
             return None
@@ -237,6 +245,24 @@ class Replanner:
         if new is not None:
             self._record(t0)
         return new
+
+    def clear_ahead(self, s: float, obstacles: ObstacleState) -> bool:
+        """Whether the path being tracked keeps out of every planner sphere, with the hard
+        keep-out's clearance, from arc length `s` to its end (sampled every `spacing`). Such a
+        path is kept: a re-plan would find much the same way, and every re-plan bends the
+        command a little (re-planned every 10 ms while a sphere anywhere moved, the command
+        crawled at 1-3 cm/s in front of a sphere 30 cm away)."""
+        path, st = self.path, self.settings
+        spheres = self.spheres(obstacles)
+        if path is None:
+            return False
+        n = min(MAX_CHECKS, max(2, math.ceil((path.length - s) / st.spacing) + 1))
+        ahead = path.poses(np.linspace(s, path.length, n))[:, :3]
+        for sp in spheres:
+            gap = np.linalg.norm(ahead - np.asarray(sp.centre), axis=1) - sp.radius
+            if float(gap.min()) < st.clearance:
+                return False
+        return True
 
     def warm_up(self, times: int = 2) -> None:
         """Plan from the current path's start a few times and forget the plans (in a forked

@@ -31,7 +31,7 @@ the other rows are hard: the braking QP. A step after a solved one starts warm f
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -40,8 +40,13 @@ from controller.kernels import all_finite
 from controller.proxsuite_build import proxqp
 
 DUALITY_GAP_REL = 1e-9  # of the least-violation objective
-POLISH_GAP = 1e-9  # m/s^2 below step 1's violation: a margin for ProxSuite's tolerance
+# the least-violation step's answer need only hold the rows: an iterate this close to feasible
+# at max_iter is taken (its slack an upper bound on the least violation)
+FEASIBLE = 1e-7
+POLISH_GAP = 1e-6  # m/s^2 below step 1's violation: room for that iterate's residual
+FALLBACK_ITERATIONS = 5  # the fallback QPs' iteration budget, times the strict QP's
 
+MAX_ITER = proxqp.QPSolverOutput.PROXQP_MAX_ITER_REACHED
 ALIGN = 64  # bytes: every array handed to ProxSuite starts on a cache line
 
 
@@ -71,11 +76,14 @@ class WarmQP:
     """One ProxSuite dense QP of fixed size (n variables, m rows, box constraints) and its
     problem arrays, warm-started from its last solution."""
 
-    def __init__(self, n: int, m: int, settings: QPSettings, duality_gap: bool = False) -> None:
+    def __init__(self, n: int, m: int, settings: QPSettings, duality_gap: bool = False,
+                 feasible_is_enough: bool = False) -> None:  # fmt: skip
         """duality_gap: also require ProxSuite's duality gap within tolerance (a problem whose
         objective never changes: its last answer, still feasible after the rows moved, would
-        otherwise pass the residual test unchanged, stale multipliers and all)."""
+        otherwise pass the residual test unchanged, stale multipliers and all).
+        feasible_is_enough: an answer at max_iter whose rows hold within FEASIBLE is taken."""
         self.n, self.m = n, m
+        self.feasible_is_enough = feasible_is_enough
         # PrimalDualLDLT: measured ~35% faster than ProxSuite's automatic choice here
         self.qp = proxqp.dense.QP(
             n, 0, m, True, proxqp.dense.HessianType.Dense,
@@ -121,8 +129,12 @@ class WarmQP:
             ok, x = finite_solution(qp)
             iterations += int(qp.results.info.iter)
             qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        info = qp.results.info
+        if (not ok and self.feasible_is_enough and info.status == MAX_ITER
+                and info.pri_res <= FEASIBLE and all_finite(x)):  # fmt: skip
+            ok = True
         self._warm = ok
-        self.status, self.iterations = qp.results.info.status.name, iterations
+        self.status, self.iterations = info.status.name, iterations
         return ok, x
 
 
@@ -142,8 +154,9 @@ class SlackQP:
         self.nv, self.n_rows, self.soft_box = nv, n_rows, soft_box
         self.k = 1 if soft_box else slacks
         m = n_rows + (2 * nv if soft_box else 0)  # the rows, then the joint bounds as rows
-        self.violation = WarmQP(nv + self.k, m, settings, duality_gap=True)
-        self.polish = WarmQP(nv, m, settings)
+        more = replace(settings, max_iter=FALLBACK_ITERATIONS * settings.max_iter)
+        self.violation = WarmQP(nv + self.k, m, more, duality_gap=True, feasible_is_enough=True)
+        self.polish = WarmQP(nv, m, more)
         self.violation.l_box[nv:] = 0.0  # s >= 0
         if soft_box:
             eye = np.eye(nv)

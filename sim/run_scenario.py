@@ -97,7 +97,8 @@ def plan_motion(
         path = PosePath.from_waypoints(np.array([start_pose, sp.goal]), cfg.timing)
         return Motion(q0, path, sp.goal)
     g = sc.path
-    settings = ReplanSettings(eta=g.eta, inflate=g.inflate, clearance=g.clearance)
+    settings = ReplanSettings(eta=g.eta, inflate=g.inflate, clearance=g.clearance,
+                              keep_clear=g.keep_clear)  # fmt: skip
     replanner = Replanner(sp.planner, sp.goal, cfg.timing, settings)
     path = replanner.first_path(start_pose, obstacles)
     steps = max(1, round(g.replan_period / cfg.control_period))
@@ -204,6 +205,7 @@ def _run(
         "relaxed": np.zeros(n, dtype=bool),  # of the fallbacks: the relaxed QP's torque sent
         "qp_obstacle_active": np.zeros(n, dtype=bool),  # an obstacle-distance row bound
         "obstacle_contact": np.zeros(n, dtype=bool),  # an obstacle touches the arm (MuJoCo)
+        "table_contact": np.zeros(n, dtype=bool),  # the arm touches the table (MuJoCo)
         "step_us": np.zeros(n),
         "obstacle_position": np.zeros((n, k_obs, 3)),
         "cycle_us": np.zeros(n),  # the whole iteration: re-plan poll, control step, sim step
@@ -274,6 +276,7 @@ def _run(
             contacts_now = now
             on_table = robot.robot_world_contacts(table)
             table_contacts += len(on_table - table_now)
+            log["table_contact"][i] = bool(on_table)
             table_now = on_table
 
             log["time"][i] = t
@@ -392,9 +395,9 @@ def limit_violations(
 ) -> dict[str, int]:
     """Control steps at which any joint is beyond its URDF position, velocity or torque limit.
     after_contact: only the steps of excursions (consecutive steps beyond a limit) that began
-    while the arm was pushed: an obstacle touching it, the AFTER_CONTACT_S after, and the braking
-    that follows without a break until the controller has the arm back within its own bounds
-    (the arm moved by the obstacle, not by its torque)."""
+    while the arm was pushed: an obstacle or the table touching it, the AFTER_CONTACT_S after,
+    and the braking that follows without a break until the controller has the arm back within
+    its own bounds (the arm moved by the contact, not by its torque)."""
     lo, hi = np.array(cfg.position_min), np.array(cfg.position_max)
     q, dq, tau = log["q"], log["dq"], log["tau"]
     beyond = {
@@ -404,7 +407,7 @@ def limit_violations(
     }
     if not after_contact:
         return {k: int(np.count_nonzero(v)) for k, v in beyond.items()}
-    touched = log["obstacle_contact"]
+    touched = log["obstacle_contact"] | log.get("table_contact", False)
     braking = log["fallback"] & ~log["relaxed"]
     window = round(AFTER_CONTACT_S / cfg.control_period)
     pushed = np.zeros(len(touched), dtype=bool)

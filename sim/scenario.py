@@ -73,7 +73,8 @@ class PoseRef(StrictModel):
 class GeodesicPath(StrictModel):
     """The skill's geodesic from `start` to `goal`, re-planned every `replan_period` seconds
     while obstacles move; obstacles enter the planner as spheres of radius + `inflate` with cost
-    scale `eta`, kept out by `clearance` beyond that (hard mode) when the manifold allows."""
+    scale `eta`, kept out by `clearance` beyond that (hard mode) when the manifold allows. With
+    `keep_clear` a re-plan is made only when a sphere comes into the tracked path's keep-out."""
 
     type: Literal["geodesic"]
     start: PoseRef
@@ -83,6 +84,7 @@ class GeodesicPath(StrictModel):
     # the graph is cut at 1.5 x this beyond the inflated radius (planner.latent_graph.CUT_FACTOR)
     clearance: Annotated[float, Field(ge=0, le=0.1)] = 0.015
     replan_period: Annotated[float, Field(ge=0.001, le=1.0)] = 0.01
+    keep_clear: bool = True  # False: re-plan whenever an obstacle moved
     obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
     # steps of the geodesic's refinement (planner.curve_refine) in the scenario's plans and
     # re-plans; 0: none, as by default: 10 steps doubled a pour re-plan (bench/planner.py)

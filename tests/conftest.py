@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+# ProxSuite's portable build, before any test module imports proxsuite itself (qpsolvers does)
+import controller.proxsuite_build  # noqa: F401
 from controller.robot_config import RobotConfig, load_robot_config
 from controller.robot_model import PandaModel, build_panda_model
 

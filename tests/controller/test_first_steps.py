@@ -58,7 +58,8 @@ PROBE = textwrap.dedent(
         kinds.append(info.fallback and not info.relaxed)
     ctrl.force_infeasible = False
     step(np.full(7, np.nan), np.zeros(7), inside)  # a non-finite state: the last torque held
-    ctrl.qp.brake.violation.qp.settings.max_iter = 0  # the braking QP fails: brake by clipping
+    brake = ctrl.qp.brake.violation  # the braking QP fails: brake by clipping
+    brake.qp.settings.max_iter, brake.feasible_is_enough = 0, False
     ctrl.force_infeasible = True
     for _ in range(2):
         step(q, np.zeros(7), inside)

@@ -17,8 +17,12 @@ from controller.interface import ObstacleState
 from controller.planner_process import PlannerProcess
 from controller.quaternion import quat_angle
 from controller.replan_loop import AsyncReplans
-from controller.replanner import Replanner
+from controller.replanner import Replanner, ReplanSettings
 from tests.controller.test_replanner import grasp, obstacle  # noqa: F401 (a fixture)
+
+# every request re-plans (the tracked path is not kept while clear): these tests are about the
+# answers' way back, not about when to re-plan
+EVERY = ReplanSettings(keep_clear=False)
 
 
 def wait_answer(proc: PlannerProcess, s_now: float, timeout: float = 30.0, peek: bool = False):
@@ -37,13 +41,16 @@ def wait_answer(proc: PlannerProcess, s_now: float, timeout: float = 30.0, peek:
 def test_answers_are_the_in_process_replans(grasp, monkeypatch, block_bytes):  # noqa: F811
     planner, start, goal, limits = grasp
     monkeypatch.setattr(planner_process, "ANSWER_BYTES", block_bytes)  # 1000: via the pipe
-    here = Replanner(planner, goal, limits)
+    here = Replanner(planner, goal, limits, EVERY)
     first = here.first_path(start, ObstacleState.empty())
-    there = Replanner(planner, goal, limits)
+    there = Replanner(planner, goal, limits, EVERY)
     there.path, there.geodesic = first, here.geodesic
     proc = PlannerProcess(there)
     try:
-        obs = obstacle([0.5, 0.0, 0.3])
+        # two spheres, one on the path, with velocities: the request carries them all
+        mid = first.evaluate(0.5 * first.length)[0]
+        obs = ObstacleState(np.array([[0.5, 0.0, 0.3], mid]), np.array([[0.0] * 3, [0.5, 0, 0]]),
+                            np.zeros((2, 3)), np.array([0.04, 0.04]))  # fmt: skip
         for s in (0.05, 0.12):
             proc.request(s, 0.1, obs)
             ans = wait_answer(proc, s)
@@ -66,7 +73,7 @@ def test_answers_are_the_in_process_replans(grasp, monkeypatch, block_bytes):  #
 
 def test_async_replans_read_then_switch_from_the_command(grasp, robot_cfg, panda):  # noqa: F811
     planner, start, goal, limits = grasp
-    rp = Replanner(planner, goal, limits)
+    rp = Replanner(planner, goal, limits, EVERY)
     first = rp.first_path(start, ObstacleState.empty())
     ctrl = CartesianController(robot_cfg, panda, 0.03)
     ctrl.set_path(first)
@@ -101,7 +108,7 @@ def test_the_next_request_goes_out_before_the_answer_is_read(grasp):  # noqa: F8
     only then read answer 1: it is answer 1 (its own block), and answer 2 is based on it. With
     both still unread, a third request is refused: its answer would go into answer 1's block."""
     planner, start, goal, limits = grasp
-    rp = Replanner(planner, goal, limits)
+    rp = Replanner(planner, goal, limits, EVERY)
     rp.first_path(start, ObstacleState.empty())
     proc = PlannerProcess(rp)
     try:

@@ -109,6 +109,23 @@ def test_replan_joins_without_a_jump_and_bends_around_the_obstacle(grasp):
     assert d_new > d_old + 0.01
 
 
+def test_a_path_clear_of_every_sphere_is_kept_and_one_a_sphere_blocks_is_replanned(grasp):
+    """A sphere that moved but keeps out of the tracked path's keep-out: no re-plan (counted as
+    kept); the same sphere moved onto the path ahead: a new path, clear of it."""
+    planner, start, goal, limits = grasp
+    st = ReplanSettings()
+    rp = Replanner(planner, goal, limits, st)
+    old = rp.first_path(start, ObstacleState.empty())
+    s_now = 0.2 * old.length
+    ahead = pose(old, 0.6 * old.length)[:3]
+    assert rp.replan(s_now, 0.1, obstacle(ahead + [0.0, 0.0, 0.4])) is None
+    assert rp.stats.kept == 1 and rp.path is old
+    blocking = obstacle(ahead)
+    assert not rp.clear_ahead(s_now, blocking)
+    new = rp.replan(s_now, 0.1, blocking)
+    assert new is not None and rp.path is new and rp.stats.kept == 1
+
+
 def test_no_replan_near_the_goal_or_for_still_obstacles(grasp):
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits)

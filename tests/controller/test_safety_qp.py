@@ -155,3 +155,48 @@ def test_torque_rate_limit_binds(panda, robot_cfg, jump):
     change = np.abs(sol.tau - dyn.nle)
     assert np.all(change <= 1.0 + 1e-6)  # 1000 Nm/s * 1 ms
     assert np.max(change) == pytest.approx(1.0, abs=1e-6)
+
+
+def _drive_to_the_velocity_limits(panda, cfg, push: np.ndarray, steps: int = 1000) -> np.ndarray:
+    """The joints pushed at `push` rad/s^2 (far beyond what the limits allow) by the impedance
+    torque, filtered by the QP and integrated by Pinocchio at 1 kHz from rest at the posture:
+    each step's |dq| / the URDF velocity limit."""
+    import pinocchio as pin
+
+    dyn = RobotDynamics(panda)
+    distances = LinkDistances(panda, cfg.capsules)
+    cons = [TorqueLimit(cfg), JointPositionLimit(cfg), JointVelocityLimit(cfg)]
+    qp = SafetyQP(7, 7 + cfg.qp.max_distance_rows, cfg.qp, cons)
+    obs = ObstacleState.empty()
+    q, dq = np.array(cfg.impedance.posture), np.zeros(7)
+    data = panda.model.createData()
+    dyn.update(q, dq)
+    tau_prev = dyn.nle.copy()
+    speed = []
+    for _ in range(steps):
+        dyn.update(q, dq)
+        distances.place(dyn)
+        ctx = StepContext(dyn, tau_prev, obs, distances.compute(obs, 0.15, 24), 0.03)
+        sol = qp.solve(ctx, dyn.M @ push + dyn.nle)
+        assert sol.ok or sol.braked, sol.status
+        tau = np.clip(sol.tau, *TorqueLimit(cfg).bounds(tau_prev))
+        dq = dq + 1e-3 * pin.aba(panda.model, data, q, dq, tau)
+        q = q + 1e-3 * dq
+        tau_prev = tau
+        speed.append(np.abs(dq) / np.array(cfg.velocity_limit))
+    return np.array(speed)
+
+
+def test_joints_driven_to_their_velocity_limits_stop_short_of_them(panda, robot_cfg):
+    """The velocity barrier leaves room for the torque rate (1 Nm per ms) to take an
+    acceleration back before the limit: every joint pushed at once, in random directions, as
+    hard as the QP lets it, stays within its URDF velocity limit."""
+    rng = np.random.default_rng(3)
+    worst = 0.0
+    for _ in range(6):
+        push = 500.0 * rng.choice([-1.0, 1.0], size=7)
+        speed = _drive_to_the_velocity_limits(panda, robot_cfg, push, steps=600)
+        worst = max(worst, float(speed.max()))
+    print(f"\nlargest |dq| / limit {worst:.3f}")
+    assert worst > 0.8  # they did run up to the limits
+    assert worst <= 1.0

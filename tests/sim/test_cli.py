@@ -90,8 +90,10 @@ def test_geodesic_run_writes_the_planner_figures_and_video(tmp_path, capsys):
     s = json.loads((out / "summary.json").read_text())
     assert s["skill"] == "grasp"
     p = s["planner"]
-    assert {"replans", "replan_ms_p50", "replan_ms_p99", "replan_ms_max", "late_plans"} <= set(p)
-    assert p["replans"] >= 2 and p["replan_ms_p50"] > 0  # the first plan and re-plans
+    assert {"replans", "replan_ms_p50", "replan_ms_p99", "replan_ms_max", "late_plans",
+            "kept"} <= set(p)  # fmt: skip
+    # the first plan, then re-plans or requests that kept a path still clear
+    assert p["replans"] + p["kept"] >= 2 and p["replan_ms_p50"] > 0
     log = np.load(out / "log.npz")
     assert log["latent_curves"].shape[1:] == (PATH_SAMPLES, 2)
     for name in ("latent", "clearance", "tracking", "torques"):

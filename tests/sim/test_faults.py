@@ -78,6 +78,9 @@ def test_planner_process_killed_in_real_time(robot_cfg):
 def test_planner_delayed_200_ms(robot_cfg, realtime):
     sc = with_faults([{"type": "planner_delay", "at": 0.0, "delay": 0.2}],
                      duration=4.0 if realtime else 10.0)  # fmt: skip
+    # a re-plan whenever the sphere moved (not only when it blocks the path), so that delayed
+    # answers keep meeting a command that has moved on
+    sc = sc.model_copy(update={"path": sc.path.model_copy(update={"keep_clear": False})})
     res = run_scenario(sc, robot_cfg, 0, progress=False, realtime=realtime)
     check_safe(res, "planner_delay")
     p = res.summary["planner"]

@@ -78,11 +78,14 @@ def test_pour_hybrid_passes_through_a_third_group(robot_cfg):
 def test_without_the_obstacle_metric_the_qp_holds_the_arm_back_far_more(robot_cfg, seed):
     """What the learned skill's obstacle metric adds (issue 5): the straight pose interpolation
     from the same start to the same goal, with the same QP, either fails or has the QP's
-    obstacle barrier bind (hold the arm back) at many times more control steps."""
+    obstacle barrier bind (hold the arm back) at many times more control steps. The geodesic is
+    re-planned at every move of the sphere (keep_clear off), so that the metric bends it all
+    along; by default a path still clear of the keep-out is kept, and the QP binds more often
+    (docs/benchmarks.md)."""
     sc = load_scenario("grasp_moving_obstacle")
     runs = {}
     for metric in (True, False):
-        path = sc.path.model_copy(update={"obstacle_metric": metric})
+        path = sc.path.model_copy(update={"obstacle_metric": metric, "keep_clear": False})
         runs[metric] = run_scenario(sc.model_copy(update={"path": path}), robot_cfg, seed,
                                     progress=False).summary  # fmt: skip
     for metric, s in runs.items():

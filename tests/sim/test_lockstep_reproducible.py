@@ -1,7 +1,7 @@
 """Lock-step is reproducible: the same scenario and seed, run twice in fresh processes, give the
 same summary.json and log.npz to the byte, wall-clock fields aside, with and without the video,
-on a scenario whose barriers give way and whose braking QP answers hundreds of times (a run drawn
-by the campaign, kept as a regression scenario)."""
+on a scenario whose barriers give way thousands of times (a run drawn by the campaign, kept as a
+regression scenario)."""
 
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ def test_the_same_run_twice_is_the_same_to_the_byte(tmp_path):
     a_summary, a_log = _run(tmp_path / "a", "--no-video")
     b_summary, b_log = _run(tmp_path / "b", hash_seed="1")  # with the video, where it renders
     c = a_summary["control"]
-    assert c["qp_fallbacks"] - c["qp_relaxed"] > 100 and c["qp_relaxed"] > 100  # both kinds
+    assert c["qp_relaxed"] > 1000  # the least-violation QP and its polish, step after step
     assert a_summary == b_summary
     assert a_log.keys() == b_log.keys()
     for k in a_log:
