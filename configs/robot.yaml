@@ -37,7 +37,7 @@ qp:
   max_iter_inner: 20
   influence_distance: 0.15         # m: link-obstacle pairs beyond this do not enter the QP
   max_distance_rows: 16             # link-obstacle rows in the QP at most
-  max_pairs_per_obstacle: 2        # the closest capsules of each obstacle (neighbours overlap)
+  max_pairs_per_obstacle: null     # closest capsules of each obstacle in the QP (null: all)
   barrier_k1: 40.0                 # d'' + k1 d' + k2 (d - d_safe) >= 0
   barrier_k2: 400.0
   barrier_buffer: 0.003            # m: the barrier holds margin + buffer

@@ -118,11 +118,11 @@ class LinkDistances:
         return out
 
     def compute(
-        self, obs: ObstacleState, influence: float, max_pairs: int, per_obstacle: int = 3
+        self, obs: ObstacleState, influence: float, max_pairs: int, per_obstacle: int | None = None
     ) -> DistancePairs:
         """Pairs closer than `influence`, closest first, after `place`: at most `per_obstacle`
-        capsules per obstacle (neighbouring capsules overlap at the joints, so more add little
-        but time) and `max_pairs` in all."""
+        capsules per obstacle (None: all) and `max_pairs` in all. Leaving out a capsule near a
+        sphere lets it move there with no barrier: it can be inside the margin when it is back."""
         if len(obs) == 0:
             e = np.zeros(0)
             return DistancePairs(
@@ -130,7 +130,7 @@ class LinkDistances:
             )
         caps, obst, exact = broad_phase(
             self.a_world, self.b_world, self.radius, obs.position, obs.radius,
-            influence, max_pairs, per_obstacle,
+            influence, max_pairs, len(self.radius) if per_obstacle is None else per_obstacle,
         )  # fmt: skip
         spheres = self._place_spheres(obs)
         objects, placed, distance = self._objects, self._placed, fcl.distance

@@ -59,7 +59,9 @@ class QPConfig(StrictModel):
     max_iter_inner: Annotated[int, Field(ge=1)] = 20
     influence_distance: Pos = 0.15  # m: pairs farther apart do not enter the QP
     max_distance_rows: Annotated[int, Field(ge=1)] = 16
-    max_pairs_per_obstacle: Annotated[int, Field(ge=1)] = 2  # closest capsules per obstacle
+    # the closest capsules per obstacle (None: every capsule). A capsule left out moves with no
+    # barrier and can be inside the margin when it comes back in.
+    max_pairs_per_obstacle: Annotated[int, Field(ge=1)] | None = None
     barrier_k1: Pos = 40.0  # 1/s   (d'' + k1 d' + k2 (d - d_safe) >= 0)
     barrier_k2: Pos = 400.0  # 1/s^2
     barrier_buffer: Annotated[float, Field(ge=0)] = 0.003  # m added to the safety margin

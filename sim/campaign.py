@@ -35,7 +35,7 @@ COLUMNS = (
     "limit_steps_after_contact", "qp_fallbacks",
     "qp_relaxed", "qp_braked", "qp_max_iter", "qp_infeasible", "goal_reached", "goal_error_m",
     "goal_error_deg", "time_to_goal_s", "duration_s", "safety_margin_m",
-    "fastest_obstacle_speed_near_arm", "step_us_max", "reason",
+    "fastest_obstacle_speed_near_arm", "outpaces_arm", "retreat_speed_min", "step_us_max", "reason",
 )  # fmt: skip
 
 
@@ -167,6 +167,8 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
         "guaranteed_runs": len(guaranteed),
         "guaranteed_unsafe_runs": len(unsafe),
         "unguaranteed_unsafe_runs": sum(_unsafe(r) for r in ran if not r["guaranteed"]),
+        # runs with a sphere that closed on the arm faster than any joint motion could retreat
+        "outpaced_runs": sum(bool(r.get("outpaces_arm")) for r in ran),
         "limit_violation_runs": sum(r["outcome"] == "limit_violation" for r in ran),
         # runs whose only limit steps came while or just after an obstacle hit the arm
         "pushed_past_limit_runs": sum(
@@ -216,7 +218,7 @@ def read_table(file: Path) -> list[dict]:
             "qp_braked", "qp_max_iter", "qp_infeasible"}  # fmt: skip
     floats = {"min_clearance_m", "goal_error_m", "goal_error_deg", "time_to_goal_s",
               "duration_s", "safety_margin_m", "fastest_obstacle_speed_near_arm",
-              "step_us_max"}  # fmt: skip
+              "retreat_speed_min", "step_us_max"}  # fmt: skip
     rows = []
     with open(file, newline="") as f:
         for raw in csv.DictReader(f):
@@ -225,7 +227,7 @@ def read_table(file: Path) -> list[dict]:
                 r[k] = int(r[k]) if r.get(k) not in (None, "") else 0
             for k in floats:
                 r[k] = float(r[k]) if r.get(k) not in (None, "") else None
-            for k in ("guaranteed", "goal_reached"):
+            for k in ("guaranteed", "goal_reached", "outpaces_arm"):
                 r[k] = r.get(k) == "True"
             rows.append(r)
     return rows

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from controller.dynamics import RobotDynamics
+from controller.kernels import distance_rows
 from controller.link_distances import LinkDistances
 from controller.quaternion import quat_angle
 from controller.robot_config import RobotConfig, load_robot_config
@@ -28,6 +29,8 @@ from sim.scenario import Scenario, load_scenario
 
 PARKED_NEAR = 0.05  # m beyond radius + margin: a sphere at rest this near the path parks on it
 SPEED_EVERY = 10  # steps between the samples of the obstacles' distance to the arm
+RETREAT_NEAR = 0.02  # m beyond the margin: links this near a sphere must all retreat from it
+RETREAT_TOLERANCE = 0.005  # m/s: a retreat speed below minus this, the sphere outpaces the arm
 
 
 def rest_positions(sc: Scenario) -> list[tuple[int, np.ndarray]]:
@@ -65,30 +68,82 @@ def liveness_class(sc: Scenario, free_path: np.ndarray, positions: np.ndarray | 
     return "transient"
 
 
-def fastest_near_arm(cfg: RobotConfig, log: dict[str, np.ndarray], influence: float) -> float:
-    """The largest obstacle speed (m/s) at a moment its surface was within `influence` of a
-    link, sampled every SPEED_EVERY steps; 0 when none came that near."""
+def retreat_speed(G: np.ndarray, approach: np.ndarray, dq_max: np.ndarray) -> float:
+    """How fast the arm can at best move every near link away from a sphere at once, beyond the
+    sphere's own approach: max t subject to G_j dq - approach_j >= t for each near pair j (G_j =
+    n_j^T J_p, the pair's distance rate per joint velocity; approach_j = n_j . v_sphere) and
+    |dq| <= dq_max (a linear program). Negative: the sphere closes on some link whatever the
+    joints do within their limits (a sphere pushed into the base, or into a corner between two
+    links that no joint opens)."""
+    from scipy.optimize import linprog
+
+    m, n = G.shape
+    a_ub = np.hstack([-G, np.ones((m, 1))])
+    bounds = [(-v, v) for v in dq_max] + [(None, None)]
+    res = linprog(np.r_[np.zeros(n), -1.0], A_ub=a_ub, b_ub=-approach, bounds=bounds,
+                  method="highs")  # fmt: skip
+    return float(res.x[-1]) if res.success else -np.inf
+
+
+def sphere_pairs(ld: LinkDistances, centre: np.ndarray, radius: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Each capsule's surface gap (m) to a sphere, its nearest surface point and the unit
+    normal from the sphere to it, for the placed configuration."""
+    a, b = ld.a_world, ld.b_world
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", centre - a, ab)
+                / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0.0, 1.0)  # fmt: skip
+    axis = a + t[:, None] * ab
+    off = axis - centre
+    length = np.maximum(np.linalg.norm(off, axis=1), 1e-12)
+    normal = off / length[:, None]
+    return length - ld.radius - radius, axis - ld.radius[:, None] * normal, normal
+
+
+def sphere_retreat(dyn: RobotDynamics, ld: LinkDistances,
+                   pairs: tuple[np.ndarray, np.ndarray, np.ndarray], velocity: np.ndarray,
+                   margin: float, dq_max: np.ndarray) -> float:  # fmt: skip
+    """`retreat_speed` from one sphere moving at `velocity`, over the links whose surface is
+    within `margin` + RETREAT_NEAR of it (`pairs`: `sphere_pairs` of it); inf when none is that
+    near. `dyn` and `ld` hold the placed configuration."""
+    gap, point, normal = pairs
+    near = np.flatnonzero(gap < margin + RETREAT_NEAR)
+    if len(near) == 0:
+        return np.inf
+    zero = np.zeros((len(near), 3))
+    G, _ = distance_rows(dyn.J_world, dyn.dJ_world, dyn.dq, ld.joint_count[near], point[near],
+                         normal[near], zero, zero, gap[near], 0.0, 0.0, 0.0)  # fmt: skip
+    return retreat_speed(G, normal[near] @ velocity, dq_max)
+
+
+def fastest_near_arm(cfg: RobotConfig, log: dict[str, np.ndarray], influence: float,
+                     margin: float) -> tuple[float, float]:  # fmt: skip
+    """(The largest obstacle speed (m/s) at a moment its surface was within `influence` of a
+    link, 0 when none came that near; the arm's smallest `retreat_speed` from a moving sphere
+    whose surface was within `margin` + RETREAT_NEAR of a link, counting every link that near,
+    inf when none), sampled every SPEED_EVERY steps."""
     pos = log["obstacle_position"]
     if pos.shape[1] == 0:
-        return 0.0
+        return 0.0, np.inf
     dt = float(log["time"][1] - log["time"][0]) if len(log["time"]) > 1 else cfg.control_period
     vel = np.gradient(pos, dt, axis=0)
     panda = build_panda_model(cfg)
     dyn, ld = RobotDynamics(panda), LinkDistances(panda, cfg.capsules)
+    moving = np.ptp(pos, axis=0).max(axis=1) > 1e-9
+    dq_max = cfg.qp.velocity_margin * np.array(cfg.velocity_limit, dtype=float)
     radius = log["obstacle_radius"]
-    fastest = 0.0
+    fastest, retreat = 0.0, np.inf
     for i in range(0, len(pos), SPEED_EVERY):
         dyn.update(log["q"][i], np.zeros(7))
         ld.place(dyn)
-        a, b = ld.a_world, ld.b_world
-        ab = b - a
         for k in range(pos.shape[1]):
-            t = np.clip(np.einsum("ij,ij->i", pos[i, k] - a, ab) / np.einsum("ij,ij->i", ab, ab),
-                        0.0, 1.0)  # fmt: skip
-            gap = np.linalg.norm(a + t[:, None] * ab - pos[i, k], axis=1) - ld.radius - radius[k]
+            gap, point, normal = sphere_pairs(ld, pos[i, k], radius[k])
             if gap.min() < influence:
                 fastest = max(fastest, float(np.linalg.norm(vel[i, k])))
-    return fastest
+            if moving[k]:
+                retreat = min(retreat, sphere_retreat(dyn, ld, (gap, point, normal), vel[i, k],
+                                                      margin, dq_max))  # fmt: skip
+    return fastest, retreat
 
 
 def time_to_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> float | None:
@@ -150,12 +205,15 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         s["goal_position_error_m"] <= sc.goal_position_tolerance
         and s["goal_orientation_error_deg"] <= sc.goal_orientation_tolerance_deg
     )
-    speed = fastest_near_arm(cfg, log, cfg.qp.influence_distance)
+    speed, retreat = fastest_near_arm(cfg, log, cfg.qp.influence_distance, sc.safety_margin)
+    outpaced = bool(retreat < -RETREAT_TOLERANCE)  # no joint motion keeps every link away
     c = s["control"]
     reasons = c["qp_fallback_reasons"]
     row.update(
         outcome=outcome(s, sc.safety_margin),
-        guaranteed=bool(not moving or speed <= guaranteed_speed),
+        guaranteed=bool(not moving or (speed <= guaranteed_speed and not outpaced)),
+        outpaces_arm=outpaced,
+        retreat_speed_min=None if np.isinf(retreat) else retreat,
         min_clearance_m=s["min_clearance_m"],
         collisions=s["collisions"],
         table_contacts=s["table_contacts"],

@@ -91,3 +91,25 @@ def test_only_pairs_inside_the_influence_distance(panda, robot_cfg):
     assert np.all(np.diff(pairs.distance) >= -1e-9)  # closest first
     labels = {dist.labels[c] for c in pairs.capsule}
     assert "fingers" in labels
+
+
+def test_every_capsule_near_a_sphere_gets_a_pair_by_default(panda, robot_cfg):
+    """With the shipped configuration every capsule within the influence distance of a sphere
+    is a QP pair: a capsule left out would move there with no barrier (a sphere at the wrist,
+    near three capsules at once or more)."""
+    dyn = RobotDynamics(panda)
+    dist = LinkDistances(panda, robot_cfg.capsules)
+    dyn.update(np.array(robot_cfg.impedance.posture), np.zeros(7))
+    dist.place(dyn)
+    k = [c.link for c in robot_cfg.capsules].index("panda_link6")
+    centre = dist.b_world[k] + np.array([0.0, 0.0, 0.12])
+    qp = robot_cfg.qp
+    near = [
+        c for c in range(len(robot_cfg.capsules))
+        if segment_point_distance(dist.a_world[c], dist.b_world[c], centre) - dist.radius[c] - 0.04
+        < qp.influence_distance
+    ]  # fmt: skip
+    pairs = dist.compute(_obstacles([centre], 0.04), qp.influence_distance, qp.max_distance_rows,
+                         qp.max_pairs_per_obstacle)  # fmt: skip
+    assert len(near) >= 3
+    assert sorted(pairs.capsule.tolist()) == near

@@ -104,3 +104,33 @@ def test_bad_arguments_are_one_line_and_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "--runs: must be at least 1" in err and "is not empty" in err
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_the_arm_outpaced_only_where_no_joint_takes_the_links_away(robot_cfg, panda):
+    """A sphere driven at the base at 0.1 m/s closes on it whatever the joints do (a negative
+    retreat speed); the same sphere driven at the forearm from the side leaves the arm room to
+    retreat, and a static one always does."""
+    import numpy as np
+
+    from controller.dynamics import RobotDynamics
+    from controller.link_distances import LinkDistances
+    from sim.campaign_run import sphere_pairs, sphere_retreat
+
+    dyn, ld = RobotDynamics(panda), LinkDistances(panda, robot_cfg.capsules)
+    dyn.update(np.array(robot_cfg.impedance.posture), np.zeros(7))
+    ld.place(dyn)
+    dq_max = 0.9 * np.array(robot_cfg.velocity_limit)
+    links = [c.link for c in robot_cfg.capsules]
+
+    def towards(link: str, speed: float) -> float:
+        k = links.index(link)
+        mid = 0.5 * (ld.a_world[k] + ld.b_world[k])
+        side = np.cross(ld.b_world[k] - ld.a_world[k], [0.0, 0.0, 1.0])
+        side = side / np.linalg.norm(side) if np.linalg.norm(side) > 1e-9 else np.array([1.0, 0, 0])
+        centre = mid + side * (ld.radius[k] + 0.04 + 0.04)  # a 4 cm sphere, 4 cm off the surface
+        pairs = sphere_pairs(ld, centre, 0.04)
+        return sphere_retreat(dyn, ld, pairs, -side * speed, 0.03, dq_max)
+
+    assert towards("panda_link0", 0.1) < -0.05
+    assert towards("panda_link4", 0.1) > 0.1
+    assert towards("panda_link0", 0.0) >= -1e-9 and towards("panda_link4", 0.0) > 0.0
