@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import csv
 import json
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Generator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
@@ -114,18 +114,22 @@ def _init_worker() -> None:
     threadpool_limits(1)
 
 
-def run_local(jobs: list[dict], out: Path, workers: int) -> Iterator[dict]:
+def run_local(jobs: list[dict], out: Path, workers: int) -> Generator[dict, None, None]:
     """Rows as they finish, `workers` runs at a time in fresh processes (spawned: no forked
-    locks of the parent's threads)."""
-    with ProcessPoolExecutor(workers, mp_context=get_context("spawn"),
-                             initializer=_init_worker) as pool:  # fmt: skip
+    locks of the parent's threads). Closed early, it cancels the runs not yet started and waits
+    for those running."""
+    pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"),
+                               initializer=_init_worker)  # fmt: skip
+    try:
         futures = [pool.submit(_job_row, j, str(out)) for j in jobs]
         for f in as_completed(futures):
             yield f.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def run_ray(jobs: list[dict], out: Path, address: str, num_cpus: int | None = None
-            ) -> Iterator[dict]:  # fmt: skip
+            ) -> Generator[dict, None, None]:  # fmt: skip
     """Rows as they finish, each run a Ray task of one CPU on the cluster at `address`
     (`auto`: the one this machine belongs to; `local`: a new one on this machine, of `num_cpus`
     CPUs). Every node needs geoskill installed and `out` on a shared file system."""
@@ -270,17 +274,35 @@ def run_campaign(world, runs: int, seed: int, out: Path, workers: int = 2,
                  ray_address: str | None = None, progress: bool = True,
                  on_row: Callable[[dict], None] | None = None) -> dict:  # fmt: skip
     """Draw, run and summarise a campaign of `world`'s skill (skill_world) into `out`; returns
-    campaign.json's content."""
+    campaign.json's content. campaign.csv is rewritten as each run finishes; on Ctrl-C the
+    finished runs' outputs are written (`interrupted` in campaign.json) and CampaignInterruptedError
+    is raised."""
     skill = world.skill
     jobs = draw_campaign(world, runs, seed, out)
     rows_iter = run_ray(jobs, out, ray_address) if ray_address else run_local(jobs, out, workers)
-    rows = []
-    for row in tqdm(rows_iter, total=len(jobs), desc=f"campaign {skill}", unit="run",
-                    disable=not progress):  # fmt: skip
-        rows.append(row)
-        if on_row is not None:
-            on_row(row)
+    rows: list[dict] = []
+    try:
+        for row in tqdm(rows_iter, total=len(jobs), desc=f"campaign {skill}", unit="run",
+                        disable=not progress):  # fmt: skip
+            rows.append(row)
+            write_table(rows, out / "campaign.csv")  # the finished runs survive a lost session
+            if on_row is not None:
+                on_row(row)
+    except KeyboardInterrupt:
+        rows_iter.close()
+        if rows:
+            write_outputs(rows, out, {"skill": skill, "seed": seed, "interrupted": True,
+                                      "runs_drawn": len(jobs)})  # fmt: skip
+        raise CampaignInterruptedError(len(rows), len(jobs)) from None
     return write_outputs(rows, out, {"skill": skill, "seed": seed})
+
+
+class CampaignInterruptedError(Exception):
+    """Ctrl-C during a campaign: the finished runs' outputs are written."""
+
+    def __init__(self, done: int, drawn: int) -> None:
+        super().__init__(f"interrupted after {done} of {drawn} runs")
+        self.done, self.drawn = done, drawn
 
 
 def write_outputs(rows: list[dict], out: Path, extra: dict | None = None) -> dict:

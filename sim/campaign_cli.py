@@ -62,8 +62,13 @@ def campaign_main(argv: list[str]) -> int:
     except ConfigError as exc:
         print(f"geoskill campaign: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    summary = campaign.run_campaign(world, args.runs, args.seed, args.out, args.workers,
-                                    args.ray, progress=not args.quiet)  # fmt: skip
+    try:
+        summary = campaign.run_campaign(world, args.runs, args.seed, args.out, args.workers,
+                                        args.ray, progress=not args.quiet)  # fmt: skip
+    except campaign.CampaignInterruptedError as exc:
+        wrote = f"; wrote their table and summary to {args.out}" if exc.done else ""
+        print(f"geoskill campaign: {exc}{wrote}", file=sys.stderr)
+        return 130
     print(json.dumps(summary, indent=2))
     print(f"wrote {args.out}")
     return 0

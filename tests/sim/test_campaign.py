@@ -134,3 +134,24 @@ def test_the_arm_outpaced_only_where_no_joint_takes_the_links_away(robot_cfg, pa
     assert towards("panda_link0", 0.1) < -0.05
     assert towards("panda_link4", 0.1) > 0.1
     assert towards("panda_link0", 0.0) >= -1e-9 and towards("panda_link4", 0.0) > 0.0
+
+
+def test_an_interrupted_campaign_keeps_its_finished_runs(tmp_path):
+    """The table is on disk as each run finishes (a lost session keeps it); Ctrl-C writes the
+    finished runs' table, summary and figure, cancels the rest and says how far it got."""
+    import json
+
+    seen = []
+
+    def stop(row: dict) -> None:
+        seen.append(len(campaign.read_table(tmp_path / "campaign.csv")))
+        raise KeyboardInterrupt
+
+    with pytest.raises(campaign.CampaignInterruptedError, match="after 1 of 3 runs"):
+        campaign.run_campaign(campaign.skill_world("grasp"), 3, 103, tmp_path, workers=2,
+                              progress=False, on_row=stop)  # fmt: skip
+    assert seen == [1]
+    summary = json.loads((tmp_path / "campaign.json").read_text())
+    assert summary["interrupted"] and summary["runs"] == 1 and summary["runs_drawn"] == 3
+    assert len(campaign.read_table(tmp_path / "campaign.csv")) == 1
+    assert (tmp_path / "campaign.png").is_file()
