@@ -28,6 +28,8 @@ timing:                            # limits of the commanded TCP motion (Ruckig)
   max_linear_acceleration: 1.0     # m/s^2
   max_angular_acceleration: 4.0    # rad/s^2
   max_jerk: 10.0                   # on the scaled arc length, m/s^3
+  lag_slow: 0.02                   # m: the command slows while the TCP lags it by more
+  lag_stop: 0.05                   # m: and waits for it from this lag on
 
 qp:
   task_weight: 100.0               # QP metric M + w J^T Lambda J: prefer null-space corrections

@@ -146,6 +146,7 @@ class CartesianController:
         tgt.velocity = np.concatenate([cmd.lin_vel, cmd.ang_vel])
         tgt.acceleration = np.concatenate([cmd.lin_acc, cmd.ang_acc])
         tau_imp = self.impedance.torque(dyn, tgt)
+        self.timing.follow_lag(float(np.linalg.norm(self.impedance.error[:3])))
         t3 = time.perf_counter()
         self.distances.place(dyn)
         pairs: DistancePairs = self.distances.compute(

@@ -21,6 +21,7 @@ from controller.robot_config import TimingLimits
 Array = NDArray[np.float64]
 
 _AHEAD = 1e-9  # a stop closer than this ahead of s counts as reached
+MIN_CAP = 1e-4  # the speed cap never below this (Ruckig needs a positive one)
 
 
 class CartesianCommand(NamedTuple):
@@ -61,6 +62,7 @@ class PathTiming:
         self._sign = 1.0
         self._done = False
         self._stopping = False  # braking to rest along the path (stop())
+        self._lag_scale = 1.0  # share of the path's speed cap the TCP's lag allows (follow_lag)
         self.errors = 0  # Ruckig results < 0 (or exceptions); each held the last command
 
     # ------------------------------------------------------------------ state
@@ -134,6 +136,14 @@ class PathTiming:
         self._cap = path.speed_cap(s, target)
         inp.max_velocity = [self._cap]
 
+    def follow_lag(self, lag: float) -> None:
+        """How far (m) the TCP is behind the command: from the next step the command's speed
+        cap is scaled by 1 up to `lag_slow`, falling linearly to 0 at `lag_stop` (Ruckig brakes
+        within the path's limits when the cap drops below the current speed)."""
+        lim = self._limits
+        span = max(lim.lag_stop - lim.lag_slow, 1e-9)
+        self._lag_scale = min(1.0, max(0.0, (lim.lag_stop - lag) / span))
+
     def stop(self) -> None:
         """Brake to rest along the current path (Ruckig's velocity interface: target speed 0
         within the path's tangential acceleration and the jerk limit), then hold the pose: what
@@ -161,7 +171,7 @@ class PathTiming:
             return self._brake_step(path)
         inp, out = self._inp, self._out
         piece = self._target
-        cap = path.speed_cap(self._s, piece)
+        cap = max(path.speed_cap(self._s, piece) * self._lag_scale, MIN_CAP)
         if cap != self._cap:
             self._cap = cap
             inp.max_velocity = [cap]

@@ -26,8 +26,28 @@ from controller.spline_kernels import turn_rows
 from controller.spline_kernels import warm_up as warm_up_splines
 from planner.ambient import Sphere
 from planner.geodesic import Geodesic, GeodesicPlanner, PlanningError
+from planner.latent_graph import CUT_FACTOR
 
 MAX_CHECKS = 400  # path samples `clear_ahead` checks at most
+END_GAP = 0.02  # m: a keep-out shrunk to leave the start and goal out keeps this far from both
+MIN_RADIUS = 0.005  # m: no planner sphere is shrunk below this
+
+
+def leaving_ends(spheres: list[Sphere], ends: list[np.ndarray], cut: float) -> list[Sphere]:
+    """The planner spheres, each shrunk where the start or the goal position (`ends`) lies
+    within its keep-out (radius + `cut`, the hard graph's cut) to leave both END_GAP outside it.
+    A keep-out holding an end walls the goal off: the plan then falls back to the soft metric
+    and runs through the sphere, and the QP holds the arm in front of it. An arm held there has
+    its hand within the inflated sphere, so each re-plan from it would fail the same way.
+    Shrunk, the keep-out still takes the path round the sphere as far as the ends allow."""
+    out = []
+    for sp in spheres:
+        c = np.asarray(sp.centre)
+        near = min(float(np.linalg.norm(e - c)) for e in ends)
+        if near < sp.radius + cut + END_GAP:
+            sp = Sphere(sp.centre, max(near - cut - END_GAP, MIN_RADIUS), sp.eta)
+        out.append(sp)
+    return out
 
 
 @dataclass(frozen=True)
@@ -182,7 +202,8 @@ class Replanner:
         the keep-out walls the goal off; None (counted) when neither finds one. `half`: search
         that half-plane's graph first (GeodesicPlanner.plan)."""
         st, s = self.stats, self.settings
-        spheres = self.spheres(obstacles)
+        spheres = leaving_ends(self.spheres(obstacles), [start[:3], self.goal[:3]],
+                               CUT_FACTOR * s.clearance)  # fmt: skip
         self.remember(obstacles)
         for hard in (True, False) if spheres else (False,):
             self.planner.set_obstacles(spheres, hard=hard, clearance=s.clearance)

@@ -47,6 +47,11 @@ class TimingLimits(StrictModel):
     max_linear_acceleration: Pos = 1.0  # m/s^2
     max_angular_acceleration: Pos = 4.0  # rad/s^2
     max_jerk: Pos = 10.0  # (m/s^3, on the scaled arc length)
+    # the command waits for the TCP: full speed while the TCP lags behind it by up to lag_slow,
+    # slower beyond, at rest from lag_stop (m): an arm held back by the QP is not left behind by
+    # a command running on to the goal, which would pull it straight at what holds it
+    lag_slow: Pos = 0.02
+    lag_stop: Pos = 0.05
 
 
 class QPConfig(StrictModel):

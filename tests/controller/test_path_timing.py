@@ -379,3 +379,29 @@ def test_step_cost() -> None:
     print(f"\nPathTiming.step: {mean_us:.1f} us per step (mean of {n}); set_path {set_us:.0f} us")
     assert not timing.done  # the 2000 steps were all real motion steps
     assert mean_us < 500.0
+
+
+def test_a_lagging_tcp_slows_the_command_and_it_waits_then_moves_on() -> None:
+    """A TCP held back past lag_stop: the command brakes to (almost) rest on the path within
+    the Cartesian limits, with no Ruckig error, and waits; at lag_slow's halfway it moves at
+    most half the cap; with the TCP back on it, it moves on and arrives."""
+    path = zigzag_path()
+    timing = PathTiming(LIM, DT)
+    timing.set_path(path)
+    cmds = [timing.step() for _ in range(400)]
+    assert cmds[-1].s_dot > 0.05
+    for _ in range(1500):
+        timing.follow_lag(LIM.lag_stop + 0.01)
+        cmds.append(timing.step())
+    waiting = cmds[-1]
+    assert waiting.s_dot < 2e-4 and not waiting.done and timing.errors == 0
+    assert_within_limits(cmds)
+    for _ in range(3000):
+        timing.follow_lag(0.5 * (LIM.lag_slow + LIM.lag_stop))
+        cmds.append(timing.step())
+    assert 0.01 < cmds[-1].s_dot <= 0.5 * path.speed_cap(cmds[-1].s, path.piece_of(cmds[-1].s))
+    timing.follow_lag(0.0)
+    cmds += run(timing)
+    assert_arrives(cmds, path)
+    assert_within_limits(cmds)
+    assert timing.errors == 0

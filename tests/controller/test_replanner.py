@@ -156,3 +156,38 @@ def test_obstacles_moved_is_numpys_norm_against_the_threshold(grasp):
         expected = bool(np.any(np.linalg.norm(now.position - last.position, axis=1) > moved))
         assert rp.obstacles_moved(now) == expected, trial
     assert rp.obstacles_moved(obstacle([0.0, 0.0, 0.0]))  # another number of obstacles
+
+
+def test_a_keep_out_holding_the_start_is_shrunk_and_the_path_still_goes_round(grasp):
+    """An arm held in front of a sphere has its hand inside the sphere's keep-out: the hard plan
+    from there used to be walled off, and the soft plan went straight through the sphere. The
+    keep-out shrunk to leave the start out, the plan is hard and passes the sphere farther than
+    the obstacle-free path does."""
+    from controller.replanner import END_GAP, leaving_ends
+    from planner.ambient import Sphere
+    from planner.latent_graph import CUT_FACTOR
+
+    planner, start, goal, limits = grasp
+    st = ReplanSettings()
+    cut = CUT_FACTOR * st.clearance
+    free = Replanner(planner, goal, limits, st).first_path(start, ObstacleState.empty())
+    # a 4 cm sphere on the free path, 30% along it; the start moved to 9 cm of its centre
+    centre = pose(free, 0.3 * free.length)[:3]
+    towards = (start[:3] - centre) / np.linalg.norm(start[:3] - centre)
+    held = np.r_[centre + 0.09 * towards, start[3:]]
+    sp = Sphere(tuple(centre), 0.04 + st.inflate, st.eta)
+    assert np.linalg.norm(held[:3] - centre) < sp.radius + cut  # the start is inside
+    (shrunk,) = leaving_ends([sp], [held[:3], goal[:3]], cut)
+    assert shrunk.radius == pytest.approx(0.09 - cut - END_GAP)
+    far = Sphere(tuple(centre + [0.0, 0.0, 0.5]), sp.radius, sp.eta)
+    assert leaving_ends([far], [held[:3], goal[:3]], cut) == [far]  # nothing near: unchanged
+
+    rp = Replanner(planner, goal, limits, st)
+    path = rp.first_path(held, obstacle(centre))
+    assert rp.stats.hard == 1 and rp.stats.soft == 0
+    s = np.linspace(0, path.length, 400)
+    d_new = min(np.linalg.norm(pose(path, x)[:3] - centre) for x in s)
+    s_free = np.linspace(0, free.length, 400)
+    d_free = min(np.linalg.norm(pose(free, x)[:3] - centre) for x in s_free)
+    print(f"\nclosest to the centre: {d_new * 1000:.0f} mm, free path {d_free * 1000:.0f} mm")
+    assert d_new >= shrunk.radius and d_new > d_free + 0.02
