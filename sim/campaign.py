@@ -72,13 +72,18 @@ def skill_world(skill: str):
 
 def draw_campaign(world, runs: int, seed: int, out: Path, first: int = 0) -> list[dict]:
     """Draw scenarios first .. first + runs - 1 and write each as out/scenarios/<name>.yaml.
-    Returns one job per run: the file, the run seed, the obstacle-free path, what was drawn."""
+    Returns one job per run: the file, the run seed, the obstacle-free path, what was drawn and
+    the robot configuration the draws used (every run uses that one, written to
+    out/robot.yaml: an edit of configs/robot.yaml while a campaign runs does not reach it)."""
     from sim.scenario import Scenario
     from sim.scenario_draw import draw_scenario
 
     skill = world.skill
     folder = out / "scenarios"
     folder.mkdir(parents=True, exist_ok=True)
+    robot = world.cfg.model_dump(mode="json")
+    with atomic_target(out / "robot.yaml", ".yaml") as tmp:
+        Path(tmp).write_text(yaml.safe_dump(robot, sort_keys=False, width=100))
     jobs = []
     for index in range(first, first + runs):
         sc, drawn = draw_scenario(world, seed, index)
@@ -92,7 +97,7 @@ def draw_campaign(world, runs: int, seed: int, out: Path, first: int = 0) -> lis
             )
         free = drawn.pop("free_path")
         jobs.append({"index": index, "file": str(file), "seed": index, "free_path": free,
-                     "start_kind": drawn["start_kind"],
+                     "robot": robot, "start_kind": drawn["start_kind"],
                      "motions": "+".join(o["motion"] for o in drawn["obstacles"])})  # fmt: skip
     return jobs
 
@@ -102,7 +107,7 @@ def _job_row(job: dict, out: str) -> dict[str, Any]:
 
     name = Path(job["file"]).stem
     row = run_one(job["file"], job["seed"], str(Path(out) / "runs" / name), job["free_path"],
-                  GUARANTEED_SPEED)  # fmt: skip
+                  GUARANTEED_SPEED, job.get("robot"))  # fmt: skip
     row.update(index=job["index"], start_kind=job["start_kind"], motions=job["motions"])
     return row
 

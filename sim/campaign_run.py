@@ -180,13 +180,14 @@ def outcome(summary: dict[str, Any], margin: float) -> str:
 
 
 def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list | None,
-            guaranteed_speed: float) -> dict[str, Any]:  # fmt: skip
+            guaranteed_speed: float, robot: dict | None = None) -> dict[str, Any]:  # fmt: skip
     """Run one scenario file in lock-step and return its table row (a run the controller
     refuses is a row with outcome `refused` and the reason). `run_dir`: where its summary.json
-    goes (None: nowhere)."""
+    goes (None: nowhere); `robot`: the robot configuration (RobotConfig's fields; None:
+    configs/robot.yaml as it is now)."""
     from sim.run_scenario import run_scenario
 
-    cfg = load_robot_config(None)
+    cfg = load_robot_config(None) if robot is None else RobotConfig.model_validate(robot)
     sc = load_scenario(scenario_file)
     row: dict[str, Any] = {"scenario": scenario_file, "name": sc.name, "seed": seed,
                            "skill": sc.skill, "obstacles": len(sc.obstacles)}  # fmt: skip

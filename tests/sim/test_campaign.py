@@ -82,6 +82,11 @@ def test_outputs_are_complete_and_every_scenario_replays(small_campaign):
     starts = {yaml.safe_load(Path(r["scenario"]).read_text())["path"]["goal"]["group"]
               for r in pour}  # fmt: skip
     assert len(starts) >= 2  # the pour pairs cycle through the groups
+    # the robot configuration every run used is the campaign's snapshot, written beside it
+    from controller.robot_config import load_robot_config
+
+    for _, _, folder in small_campaign.values():
+        assert load_robot_config(folder / "robot.yaml") == load_robot_config()
 
 
 def test_a_run_through_ray_is_the_same_run(small_campaign, tmp_path):
