@@ -24,7 +24,7 @@ def repo_paths(text: str) -> set[str]:
 
 def test_the_check_finds_paths_and_stops_at_placeholders():
     text = ("`controller/kernels.py`, see sim/cli.py. `model/pretrained/<name>.pt`, "
-            "../shared/DESIGN.md, a/controller/x.py")  # fmt: skip
+            "../elsewhere/NOTES.md, a/controller/x.py")  # fmt: skip
     assert repo_paths(text) == {"controller/kernels.py", "sim/cli.py", "model/pretrained/"}
 
 
