@@ -5,8 +5,8 @@ fallbacks by kind, goal error, time to goal) and what it sorts runs by: the fast
 speed near the arm (a sphere's speed while its surface is within the QP's influence distance of
 a link) and the liveness class, `parked` (some sphere comes to rest within its radius + the
 safety margin + 5 cm of the obstacle-free geodesic, the demonstrated way from this start to this
-goal, or stays that near it over the whole second half of the run) or `transient` (every other
-run: each sphere near the path only for part of it).
+goal, or is that near it for at least half of the run) or `transient` (every other run: each
+sphere near the path for less than half of it).
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ from sim.obstacle_motion import LinearMotion, StaticMotion
 from sim.scenario import Scenario, load_scenario
 
 PARKED_NEAR = 0.05  # m beyond radius + margin: a sphere at rest this near the path parks on it
+PARKED_SHARE = 0.5  # a sphere this near the path for this share of the run or more parks on it
 SPEED_EVERY = 10  # steps between the samples of the obstacles' distance to the arm
 RETREAT_NEAR = 0.02  # m beyond the margin: links this near a sphere must all retreat from it
 RETREAT_TOLERANCE = 0.005  # m/s: a retreat speed below minus this, the sphere outpaces the arm
@@ -49,9 +50,10 @@ def liveness_class(sc: Scenario, free_path: np.ndarray, positions: np.ndarray | 
                    times: np.ndarray | None = None) -> str:
     """`parked` if a sphere comes to rest within radius + margin + PARKED_NEAR of the
     obstacle-free path's positions (N, 3), or, given the spheres' logged `positions` (T, K, 3)
-    at `times`, never leaves that neighbourhood over the run's second half (an oscillation or a
-    circle about a point on the path: near it all along, not for part of the run); else
-    `transient`."""
+    at `times`, is that near the path for PARKED_SHARE of the run or more (a wander or an
+    oscillation about a point on the path, or a slow circle through it: the arm has less than
+    half the run's time, in pieces, to pass where the sphere keeps coming back, while its free
+    motion needs two thirds of it); else `transient`."""
     def reach(k: int) -> float:
         return sc.obstacles[k].radius + sc.safety_margin + PARKED_NEAR
 
@@ -60,10 +62,10 @@ def liveness_class(sc: Scenario, free_path: np.ndarray, positions: np.ndarray | 
             return "parked"
     if positions is None or times is None or positions.shape[1] == 0:
         return "transient"
-    late = positions[times >= 0.5 * times[-1]][::SPEED_EVERY]
-    for k in range(late.shape[1]):
-        gap = np.min(np.linalg.norm(late[:, k, None, :] - free_path[None], axis=2), axis=1)
-        if np.all(gap <= reach(k)):
+    sampled = positions[::SPEED_EVERY]
+    for k in range(sampled.shape[1]):
+        gap = np.min(np.linalg.norm(sampled[:, k, None, :] - free_path[None], axis=2), axis=1)
+        if float(np.mean(gap <= reach(k))) >= PARKED_SHARE:
             return "parked"
     return "transient"
 
@@ -100,28 +102,29 @@ def sphere_pairs(ld: LinkDistances, centre: np.ndarray, radius: float
     return length - ld.radius - radius, axis - ld.radius[:, None] * normal, normal
 
 
-def sphere_retreat(dyn: RobotDynamics, ld: LinkDistances,
-                   pairs: tuple[np.ndarray, np.ndarray, np.ndarray], velocity: np.ndarray,
-                   margin: float, dq_max: np.ndarray) -> float:  # fmt: skip
-    """`retreat_speed` from one sphere moving at `velocity`, over the links whose surface is
-    within `margin` + RETREAT_NEAR of it (`pairs`: `sphere_pairs` of it); inf when none is that
-    near. `dyn` and `ld` hold the placed configuration."""
+def near_rows(dyn: RobotDynamics, ld: LinkDistances,
+              pairs: tuple[np.ndarray, np.ndarray, np.ndarray], velocity: np.ndarray,
+              margin: float) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """(G, approach) of `retreat_speed` for one sphere moving at `velocity`, over the links whose
+    surface is within `margin` + RETREAT_NEAR of it (`pairs`: `sphere_pairs` of it); no rows
+    when none is that near. `dyn` and `ld` hold the placed configuration."""
     gap, point, normal = pairs
     near = np.flatnonzero(gap < margin + RETREAT_NEAR)
     if len(near) == 0:
-        return np.inf
+        return np.zeros((0, dyn.dq.shape[0])), np.zeros(0)
     zero = np.zeros((len(near), 3))
     G, _ = distance_rows(dyn.J_world, dyn.dJ_world, dyn.dq, ld.joint_count[near], point[near],
                          normal[near], zero, zero, gap[near], 0.0, 0.0, 0.0)  # fmt: skip
-    return retreat_speed(G, normal[near] @ velocity, dq_max)
+    return G, normal[near] @ velocity
 
 
 def fastest_near_arm(cfg: RobotConfig, log: dict[str, np.ndarray], influence: float,
                      margin: float) -> tuple[float, float]:  # fmt: skip
     """(The largest obstacle speed (m/s) at a moment its surface was within `influence` of a
-    link, 0 when none came that near; the arm's smallest `retreat_speed` from a moving sphere
-    whose surface was within `margin` + RETREAT_NEAR of a link, counting every link that near,
-    inf when none), sampled every SPEED_EVERY steps."""
+    link, 0 when none came that near; the arm's smallest `retreat_speed` at a moment a moving
+    sphere's surface was within `margin` + RETREAT_NEAR of a link, from every sphere that near
+    at once (static ones too: a link squeezed between two spheres retreats from neither), inf
+    when none), sampled every SPEED_EVERY steps."""
     pos = log["obstacle_position"]
     if pos.shape[1] == 0:
         return 0.0, np.inf
@@ -136,13 +139,18 @@ def fastest_near_arm(cfg: RobotConfig, log: dict[str, np.ndarray], influence: fl
     for i in range(0, len(pos), SPEED_EVERY):
         dyn.update(log["q"][i], np.zeros(7))
         ld.place(dyn)
+        rows, approach, any_moving = [], [], False
         for k in range(pos.shape[1]):
-            gap, point, normal = sphere_pairs(ld, pos[i, k], radius[k])
-            if gap.min() < influence:
+            pairs = sphere_pairs(ld, pos[i, k], radius[k])
+            if pairs[0].min() < influence:
                 fastest = max(fastest, float(np.linalg.norm(vel[i, k])))
-            if moving[k]:
-                retreat = min(retreat, sphere_retreat(dyn, ld, (gap, point, normal), vel[i, k],
-                                                      margin, dq_max))  # fmt: skip
+            G, a = near_rows(dyn, ld, pairs, vel[i, k] if moving[k] else np.zeros(3), margin)
+            rows.append(G)
+            approach.append(a)
+            any_moving |= bool(moving[k] and len(a))
+        if any_moving:
+            retreat = min(retreat, retreat_speed(np.vstack(rows), np.concatenate(approach),
+                                                 dq_max))  # fmt: skip
     return fastest, retreat
 
 

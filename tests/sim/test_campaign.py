@@ -114,12 +114,13 @@ def test_bad_arguments_are_one_line_and_exit_2(tmp_path, capsys):
 def test_the_arm_outpaced_only_where_no_joint_takes_the_links_away(robot_cfg, panda):
     """A sphere driven at the base at 0.1 m/s closes on it whatever the joints do (a negative
     retreat speed); the same sphere driven at the forearm from the side leaves the arm room to
-    retreat, and a static one always does."""
+    retreat, and a static one always does, but not with a static sphere on the forearm's other
+    side: the link is squeezed between the two, escaping each alone."""
     import numpy as np
 
     from controller.dynamics import RobotDynamics
     from controller.link_distances import LinkDistances
-    from sim.campaign_run import sphere_pairs, sphere_retreat
+    from sim.campaign_run import near_rows, retreat_speed, sphere_pairs
 
     dyn, ld = RobotDynamics(panda), LinkDistances(panda, robot_cfg.capsules)
     dyn.update(np.array(robot_cfg.impedance.posture), np.zeros(7))
@@ -127,18 +128,24 @@ def test_the_arm_outpaced_only_where_no_joint_takes_the_links_away(robot_cfg, pa
     dq_max = 0.9 * np.array(robot_cfg.velocity_limit)
     links = [c.link for c in robot_cfg.capsules]
 
-    def towards(link: str, speed: float) -> float:
+    def rows(link: str, speed: float, side_sign: float = 1.0):
         k = links.index(link)
         mid = 0.5 * (ld.a_world[k] + ld.b_world[k])
         side = np.cross(ld.b_world[k] - ld.a_world[k], [0.0, 0.0, 1.0])
         side = side / np.linalg.norm(side) if np.linalg.norm(side) > 1e-9 else np.array([1.0, 0, 0])
+        side = side_sign * side
         centre = mid + side * (ld.radius[k] + 0.04 + 0.04)  # a 4 cm sphere, 4 cm off the surface
-        pairs = sphere_pairs(ld, centre, 0.04)
-        return sphere_retreat(dyn, ld, pairs, -side * speed, 0.03, dq_max)
+        return near_rows(dyn, ld, sphere_pairs(ld, centre, 0.04), -side * speed, 0.03)
 
-    assert towards("panda_link0", 0.1) < -0.05
-    assert towards("panda_link4", 0.1) > 0.1
-    assert towards("panda_link0", 0.0) >= -1e-9 and towards("panda_link4", 0.0) > 0.0
+    def towards(*spheres) -> float:
+        both = [rows(*s) for s in spheres]
+        return retreat_speed(np.vstack([g for g, _ in both]), np.concatenate([a for _, a in both]),
+                             dq_max)  # fmt: skip
+
+    assert towards(("panda_link0", 0.1)) < -0.05
+    assert towards(("panda_link4", 0.1)) > 0.1
+    assert towards(("panda_link0", 0.0)) >= -1e-9 and towards(("panda_link4", 0.0)) > 0.0
+    assert towards(("panda_link4", 0.1), ("panda_link4", 0.0, -1.0)) < -0.02
 
 
 def test_an_interrupted_campaign_keeps_its_finished_runs(tmp_path):
@@ -160,3 +167,34 @@ def test_an_interrupted_campaign_keeps_its_finished_runs(tmp_path):
     assert summary["interrupted"] and summary["runs"] == 1 and summary["runs_drawn"] == 3
     assert len(campaign.read_table(tmp_path / "campaign.csv")) == 1
     assert (tmp_path / "campaign.png").is_file()
+
+
+def test_a_sphere_near_the_path_for_half_the_run_parks_on_it():
+    """Parked: at rest near the path, or near it for half of the run or more (an oscillation
+    about a point on it); transient: near it for less (a sweep through it)."""
+    import numpy as np
+
+    from sim.campaign_run import liveness_class
+    from sim.scenario import Scenario
+
+    path = np.c_[np.linspace(0.3, 0.6, 31), np.zeros(31), np.full(31, 0.3)]
+    times = np.arange(0.0, 10.0, 0.001)
+
+    def classed(motion: dict, x: np.ndarray) -> str:
+        sc = Scenario.model_validate({
+            "name": "t", "duration": 10.0, "safety_margin": 0.03, "skill": "grasp",
+            "path": {"type": "geodesic", "start": {"demo": 0, "at": "start"},
+                     "goal": {"demo": 0, "at": "end"}},
+            "obstacles": [{"radius": 0.04, "motion": motion}]})  # fmt: skip
+        positions = np.c_[np.full_like(x, 0.45), x, np.full_like(x, 0.3)][:, None, :]
+        return liveness_class(sc, path, positions, times)
+
+    here = {"type": "static", "position": [0.45, 0.0, 0.3]}
+    away = {"type": "static", "position": [0.45, 0.5, 0.3]}
+    reach = 0.04 + 0.03 + 0.05
+    # y(t) sweeps 0.4 m either side of the path: near it where |y| <= reach
+    swing = 0.4 * np.sin(2 * np.pi * times / 10.0)
+    near = float(np.mean(np.abs(swing) <= reach))
+    assert near < 0.5 and classed(away, swing) == "transient"
+    assert classed(away, 0.15 * np.sin(2 * np.pi * times / 10.0)) == "parked"  # near 60% of it
+    assert classed(here, np.full_like(times, 0.5)) == "parked"  # comes to rest on the path
