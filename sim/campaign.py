@@ -33,7 +33,8 @@ COLUMNS = (
     "liveness", "guaranteed", "outcome", "min_clearance_m", "collisions", "table_contacts",
     "position_limit_steps", "velocity_limit_steps", "torque_limit_steps",
     "limit_steps_after_contact", "qp_fallbacks",
-    "qp_relaxed", "qp_braked", "qp_max_iter", "qp_infeasible", "goal_reached", "goal_error_m",
+    "qp_relaxed", "qp_braked", "qp_max_iter", "qp_infeasible", "goal_reached", "stop_reason",
+    "goal_error_m",
     "goal_error_deg", "time_to_goal_s", "duration_s", "safety_margin_m",
     "fastest_obstacle_speed_near_arm", "outpaces_arm", "retreat_speed_min", "step_us_max", "reason",
 )  # fmt: skip
@@ -160,6 +161,14 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
     def rate(sel: list[dict]) -> float | None:
         return None if not sel else sum(r["goal_reached"] for r in sel) / len(sel)
 
+    def reasons(sel: list[dict]) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for r in sel:
+            if not r["goal_reached"]:
+                key = r.get("stop_reason") or "unknown"
+                out[key] = out.get(key, 0) + 1
+        return dict(sorted(out.items()))
+
     ran = [r for r in rows if r["outcome"] != "refused"]
     guaranteed = [r for r in ran if r["guaranteed"]]
     unsafe = [r for r in guaranteed if _unsafe(r)]
@@ -187,6 +196,9 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
         "parked_runs": len(parked),
         "goal_reached_transient": rate(transient),
         "goal_reached_parked": rate(parked),
+        # why the runs that did not reach the goal stopped short (campaign_run.stop_reason)
+        "stopped_transient": reasons(transient),
+        "stopped_parked": reasons(parked),
         "outcomes": outcomes,
         "min_clearance_m": min(clear) if clear else None,
         "qp_fallbacks": sum(r["qp_fallbacks"] for r in ran),

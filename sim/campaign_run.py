@@ -32,6 +32,9 @@ PARKED_SHARE = 0.5  # a sphere this near the path for this share of the run or m
 SPEED_EVERY = 10  # steps between the samples of the obstacles' distance to the arm
 RETREAT_NEAR = 0.02  # m beyond the margin: links this near a sphere must all retreat from it
 RETREAT_TOLERANCE = 0.005  # m/s: a retreat speed below minus this, the sphere outpaces the arm
+HELD_SHARE = 0.5  # a run whose QP obstacle rows bound in more of its steps was held by spheres
+LIMIT_LOCK = 0.02  # rad: a joint this near the QP's joint-limit bound at the end is locked there
+STOP_REASONS = ("touched", "joint_limit", "walled_off", "held", "slowed")
 
 
 def rest_positions(sc: Scenario) -> list[tuple[int, np.ndarray]]:
@@ -166,6 +169,29 @@ def time_to_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> 
     return float(log["time"][first])
 
 
+def stop_reason(summary: dict[str, Any], log: dict[str, np.ndarray], cfg: RobotConfig) -> str:
+    """Why a run that did not reach the goal stopped short, the first that applies:
+    `touched` (a sphere or the table touched a link), `joint_limit` (a joint ended within
+    LIMIT_LOCK of the QP's joint-limit bound: the arm, pushed or steered there, cannot follow
+    the command that way), `walled_off` (the QP's obstacle rows held the arm back in more than
+    HELD_SHARE of the steps while most re-plans found the goal walled off by the keep-out and
+    ran through the sphere), `held` (held back that long by a sphere the path goes past or
+    through), `slowed` (neither: the command, slowed by re-plans and by waiting for the arm, ran
+    out of time)."""
+    if summary["collisions"] > 0 or summary["table_contacts"] > 0:
+        return "touched"
+    q = log["q"][-1]
+    lo = np.asarray(cfg.position_min) + cfg.qp.joint_limit_margin
+    hi = np.asarray(cfg.position_max) - cfg.qp.joint_limit_margin
+    if np.any(q - lo < LIMIT_LOCK) or np.any(hi - q < LIMIT_LOCK):
+        return "joint_limit"
+    c, p = summary["control"], summary["planner"]
+    if c["qp_obstacle_active_steps"] <= HELD_SHARE * max(c["steps"], 1):
+        return "slowed"
+    soft = p.get("soft_only", 0) / max(p.get("hard", 0) + p.get("soft_only", 0), 1)
+    return "walled_off" if soft > 0.5 else "held"
+
+
 def commanded_violations(summary: dict[str, Any]) -> int:
     """Steps beyond a joint limit that no obstacle contact explains (the arm's own doing)."""
     return sum(summary["limit_violations"].values()) - sum(
@@ -237,6 +263,7 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         qp_infeasible=reasons.get("PROXQP_PRIMAL_INFEASIBLE", 0)
         + reasons.get("PROXQP_DUAL_INFEASIBLE", 0),
         goal_reached=s["goal_reached"],
+        stop_reason="" if s["goal_reached"] else stop_reason(s, log, cfg),
         goal_error_m=s["goal_position_error_m"],
         goal_error_deg=s["goal_orientation_error_deg"],
         time_to_goal_s=time_to_goal(sc, log, goal),

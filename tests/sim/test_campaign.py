@@ -14,6 +14,7 @@ import yaml
 
 from sim import campaign
 from sim.campaign_cli import campaign_main
+from sim.campaign_run import STOP_REASONS
 from sim.scenario import load_scenario
 
 pytestmark = pytest.mark.xdist_group("campaign")  # one worker: the campaign fills both cores
@@ -78,6 +79,12 @@ def test_outputs_are_complete_and_every_scenario_replays(small_campaign):
             sc = load_scenario(r["scenario"])  # a valid scenario file
             assert sc.name == r["name"] and 0 <= len(sc.obstacles) <= 4
             assert (folder / "runs" / r["name"] / "summary.json").is_file()
+            if r["outcome"] != "refused":  # a reason for every run that stopped short
+                assert (r["stop_reason"] == "") == r["goal_reached"], r["name"]
+                assert r["stop_reason"] in ("", *STOP_REASONS), r["stop_reason"]
+        stopped = sum(summary["stopped_transient"].values()) + sum(
+            summary["stopped_parked"].values())
+        assert stopped == sum(not r["goal_reached"] for r in rows if r["outcome"] != "refused")
     pour = small_campaign["pour"][1]
     starts = {yaml.safe_load(Path(r["scenario"]).read_text())["path"]["goal"]["group"]
               for r in pour}  # fmt: skip
@@ -198,3 +205,27 @@ def test_a_sphere_near_the_path_for_half_the_run_parks_on_it():
     assert near < 0.5 and classed(away, swing) == "transient"
     assert classed(away, 0.15 * np.sin(2 * np.pi * times / 10.0)) == "parked"  # near 60% of it
     assert classed(here, np.full_like(times, 0.5)) == "parked"  # comes to rest on the path
+
+
+def test_a_run_that_stops_short_says_why(robot_cfg):
+    """Touched first, then a joint locked at its limit, then held (walled off when most
+    re-plans ran through the sphere), else slowed."""
+    import numpy as np
+
+    from sim.campaign_run import stop_reason
+
+    posture = np.array(robot_cfg.impedance.posture)
+    at_limit = posture.copy()
+    at_limit[1] = robot_cfg.position_max[1] - robot_cfg.qp.joint_limit_margin
+
+    def why(q, touched=0, active=0, soft=0):
+        s = {"collisions": touched, "table_contacts": 0,
+             "control": {"steps": 100, "qp_obstacle_active_steps": active},
+             "planner": {"hard": 10 - soft, "soft_only": soft}}  # fmt: skip
+        return stop_reason(s, {"q": q[None]}, robot_cfg)
+
+    assert why(posture, touched=1, active=90) == "touched"
+    assert why(at_limit, active=90) == "joint_limit"
+    assert why(posture, active=90, soft=8) == "walled_off"
+    assert why(posture, active=90, soft=2) == "held"
+    assert why(posture, active=30, soft=8) == "slowed"
