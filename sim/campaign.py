@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import json
+from collections import Counter
 from collections.abc import Callable, Generator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
@@ -162,12 +163,8 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
         return None if not sel else sum(r["goal_reached"] for r in sel) / len(sel)
 
     def reasons(sel: list[dict]) -> dict[str, int]:
-        out: dict[str, int] = {}
-        for r in sel:
-            if not r["goal_reached"]:
-                key = r.get("stop_reason") or "unknown"
-                out[key] = out.get(key, 0) + 1
-        return dict(sorted(out.items()))
+        stopped = Counter(r.get("stop_reason") or "unknown" for r in sel if not r["goal_reached"])
+        return dict(sorted(stopped.items()))
 
     ran = [r for r in rows if r["outcome"] != "refused"]
     guaranteed = [r for r in ran if r["guaranteed"]]

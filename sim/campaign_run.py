@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from controller.constraints import JointPositionLimit
 from controller.dynamics import RobotDynamics
 from controller.kernels import distance_rows
 from controller.link_distances import LinkDistances
@@ -49,11 +50,11 @@ def rest_positions(sc: Scenario) -> list[tuple[int, np.ndarray]]:
     return out
 
 
-def liveness_class(sc: Scenario, free_path: np.ndarray, positions: np.ndarray | None = None,
-                   times: np.ndarray | None = None) -> str:
+def liveness_class(sc: Scenario, free_path: np.ndarray,
+                   positions: np.ndarray | None = None) -> str:
     """`parked` if a sphere comes to rest within radius + margin + PARKED_NEAR of the
-    obstacle-free path's positions (N, 3), or, given the spheres' logged `positions` (T, K, 3)
-    at `times`, is that near the path for PARKED_SHARE of the run or more (a wander or an
+    obstacle-free path's positions (N, 3), or, given the spheres' `positions` (T, K, 3) logged
+    every control step, is that near the path for PARKED_SHARE of the run or more (a wander or an
     oscillation about a point on the path, or a slow circle through it: the arm has less than
     half the run's time, in pieces, to pass where the sphere keeps coming back, while its free
     motion needs two thirds of it); else `transient`."""
@@ -63,7 +64,7 @@ def liveness_class(sc: Scenario, free_path: np.ndarray, positions: np.ndarray | 
     for k, c in rest_positions(sc):
         if float(np.min(np.linalg.norm(free_path - c, axis=1))) <= reach(k):
             return "parked"
-    if positions is None or times is None or positions.shape[1] == 0:
+    if positions is None or positions.shape[1] == 0:
         return "transient"
     sampled = positions[::SPEED_EVERY]
     for k in range(sampled.shape[1]):
@@ -147,7 +148,7 @@ def fastest_near_arm(cfg: RobotConfig, log: dict[str, np.ndarray], influence: fl
             pairs = sphere_pairs(ld, pos[i, k], radius[k])
             if pairs[0].min() < influence:
                 fastest = max(fastest, float(np.linalg.norm(vel[i, k])))
-            G, a = near_rows(dyn, ld, pairs, vel[i, k] if moving[k] else np.zeros(3), margin)
+            G, a = near_rows(dyn, ld, pairs, vel[i, k], margin)  # a static sphere's is 0
             rows.append(G)
             approach.append(a)
             any_moving |= bool(moving[k] and len(a))
@@ -180,10 +181,8 @@ def stop_reason(summary: dict[str, Any], log: dict[str, np.ndarray], cfg: RobotC
     out of time)."""
     if summary["collisions"] > 0 or summary["table_contacts"] > 0:
         return "touched"
-    q = log["q"][-1]
-    lo = np.asarray(cfg.position_min) + cfg.qp.joint_limit_margin
-    hi = np.asarray(cfg.position_max) - cfg.qp.joint_limit_margin
-    if np.any(q - lo < LIMIT_LOCK) or np.any(hi - q < LIMIT_LOCK):
+    q, bound = log["q"][-1], JointPositionLimit(cfg)  # the QP's joint-limit bounds
+    if np.any(q - bound.lo < LIMIT_LOCK) or np.any(bound.hi - q < LIMIT_LOCK):
         return "joint_limit"
     c, p = summary["control"], summary["planner"]
     if c["qp_obstacle_active_steps"] <= HELD_SHARE * max(c["steps"], 1):
@@ -233,7 +232,7 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         row.update(outcome="refused", reason=str(exc))
         return row
     s, log = result.summary, result.log
-    row["liveness"] = (liveness_class(sc, path, log["obstacle_position"], log["time"])
+    row["liveness"] = (liveness_class(sc, path, log["obstacle_position"])
                        if len(path) else "transient")  # fmt: skip
     goal = np.asarray(s["goal_pose"], dtype=float)
     s["goal_reached"] = bool(

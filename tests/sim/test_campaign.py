@@ -194,7 +194,7 @@ def test_a_sphere_near_the_path_for_half_the_run_parks_on_it():
                      "goal": {"demo": 0, "at": "end"}},
             "obstacles": [{"radius": 0.04, "motion": motion}]})  # fmt: skip
         positions = np.c_[np.full_like(x, 0.45), x, np.full_like(x, 0.3)][:, None, :]
-        return liveness_class(sc, path, positions, times)
+        return liveness_class(sc, path, positions)
 
     here = {"type": "static", "position": [0.45, 0.0, 0.3]}
     away = {"type": "static", "position": [0.45, 0.5, 0.3]}
