@@ -34,8 +34,8 @@ COLUMNS = (
     "liveness", "guaranteed", "outcome", "min_clearance_m", "collisions", "table_contacts",
     "position_limit_steps", "velocity_limit_steps", "torque_limit_steps",
     "limit_steps_after_contact", "qp_fallbacks",
-    "qp_relaxed", "qp_braked", "qp_max_iter", "qp_infeasible", "goal_reached", "stop_reason",
-    "goal_error_m",
+    "qp_relaxed", "qp_braked", "qp_max_iter", "qp_infeasible", "goal_reached", "goal_occupied",
+    "stop_reason", "goal_error_m",
     "goal_error_deg", "time_to_goal_s", "duration_s", "safety_margin_m",
     "fastest_obstacle_speed_near_arm", "outpaces_arm", "retreat_speed_min", "step_us_max", "reason",
 )  # fmt: skip
@@ -171,6 +171,7 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
     unsafe = [r for r in guaranteed if _unsafe(r)]
     transient = [r for r in ran if r["liveness"] == "transient"]
     parked = [r for r in ran if r["liveness"] == "parked"]
+    free = [r for r in transient if not r.get("goal_occupied")]
     outcomes: dict[str, int] = {}
     for r in rows:
         outcomes[r["outcome"]] = outcomes.get(r["outcome"], 0) + 1
@@ -196,6 +197,10 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
         # why the runs that did not reach the goal stopped short (campaign_run.stop_reason)
         "stopped_transient": reasons(transient),
         "stopped_parked": reasons(parked),
+        # of the transient runs, those whose goal no sphere occupied in the last second
+        # (campaign_run.goal_occupied), and the share of them that reached it
+        "goal_free_transient_runs": len(free),
+        "goal_reached_transient_goal_free": rate(free),
         "outcomes": outcomes,
         "min_clearance_m": min(clear) if clear else None,
         "qp_fallbacks": sum(r["qp_fallbacks"] for r in ran),
@@ -245,7 +250,7 @@ def read_table(file: Path) -> list[dict]:
                 r[k] = int(r[k]) if r.get(k) not in (None, "") else 0
             for k in floats:
                 r[k] = float(r[k]) if r.get(k) not in (None, "") else None
-            for k in ("guaranteed", "goal_reached", "outpaces_arm"):
+            for k in ("guaranteed", "goal_reached", "outpaces_arm", "goal_occupied"):
                 r[k] = r.get(k) == "True"
             rows.append(r)
     return rows

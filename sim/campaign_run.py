@@ -6,7 +6,9 @@ speed near the arm (a sphere's speed while its surface is within the QP's influe
 a link) and the liveness class, `parked` (some sphere comes to rest within its radius + the
 safety margin + 5 cm of the obstacle-free geodesic, the demonstrated way from this start to this
 goal, or is that near it for at least half of the run) or `transient` (every other run: each
-sphere near the path for less than half of it).
+sphere near the path for less than half of it). A run that stopped short says why
+(`stop_reason`), and every run whether its goal was occupied at the end (`goal_occupied`: a
+sphere within the margin of the arm placed at the goal in its last second).
 """
 
 from __future__ import annotations
@@ -19,9 +21,10 @@ import numpy as np
 
 from controller.constraints import JointPositionLimit
 from controller.dynamics import RobotDynamics
+from controller.ik import IKError, solve_ik
 from controller.kernels import distance_rows
 from controller.link_distances import LinkDistances
-from controller.quaternion import quat_angle
+from controller.quaternion import quat_angle, quat_to_matrix
 from controller.robot_config import RobotConfig, load_robot_config
 from controller.robot_model import build_panda_model
 from model.config_io import ConfigError
@@ -35,7 +38,8 @@ RETREAT_NEAR = 0.02  # m beyond the margin: links this near a sphere must all re
 RETREAT_TOLERANCE = 0.005  # m/s: a retreat speed below minus this, the sphere outpaces the arm
 HELD_SHARE = 0.5  # a run whose QP obstacle rows bound in more of its steps was held by spheres
 LIMIT_LOCK = 0.02  # rad: a joint this near the QP's joint-limit bound at the end is locked there
-STOP_REASONS = ("touched", "joint_limit", "walled_off", "held", "slowed")
+OCCUPIED_WINDOW = 1.0  # s: a goal occupied in the run's last second cannot be reached in it
+STOP_REASONS = ("touched", "goal_occupied", "joint_limit", "walled_off", "held", "slowed")
 
 
 def rest_positions(sc: Scenario) -> list[tuple[int, np.ndarray]]:
@@ -170,17 +174,49 @@ def time_to_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> 
     return float(log["time"][first])
 
 
-def stop_reason(summary: dict[str, Any], log: dict[str, np.ndarray], cfg: RobotConfig) -> str:
+def goal_occupied(log: dict[str, np.ndarray], goal: np.ndarray, cfg: RobotConfig,
+                  margin: float) -> bool:  # fmt: skip
+    """Whether, at some moment of the run's last OCCUPIED_WINDOW, a sphere's surface came within
+    `margin` of the arm placed at the goal pose, both in the configuration IK reaches from the
+    run's last one (the arm's branch of its redundancy at the end) and in the one it reaches from
+    the first (the branch the skill started in). Then the arm could not have held the goal
+    safely at the run's end in either. A branch IK does not reach within the joint limits
+    counts as unoccupied."""
+    pos, radius = log["obstacle_position"], log["obstacle_radius"]
+    if pos.shape[1] == 0:
+        return False
+    panda = build_panda_model(cfg)
+    dyn, ld = RobotDynamics(panda), LinkDistances(panda, cfg.capsules)
+    last = log["time"] >= log["time"][-1] - OCCUPIED_WINDOW
+    for seed in (log["q"][-1], log["q"][0]):
+        try:
+            q = solve_ik(panda, goal[:3], quat_to_matrix(goal[3:]), seed,
+                         np.array(cfg.position_min), np.array(cfg.position_max))  # fmt: skip
+        except IKError:
+            return False
+        dyn.update(q, np.zeros_like(q))
+        ld.place(dyn)
+        if not any(sphere_pairs(ld, c, float(radius[k]))[0].min() < margin
+                   for centres in pos[last][::SPEED_EVERY] for k, c in enumerate(centres)):
+            return False
+    return True
+
+
+def stop_reason(summary: dict[str, Any], log: dict[str, np.ndarray], cfg: RobotConfig,
+                occupied: bool) -> str:  # fmt: skip
     """Why a run that did not reach the goal stopped short, the first that applies:
-    `touched` (a sphere or the table touched a link), `joint_limit` (a joint ended within
-    LIMIT_LOCK of the QP's joint-limit bound: the arm, pushed or steered there, cannot follow
-    the command that way), `walled_off` (the QP's obstacle rows held the arm back in more than
-    HELD_SHARE of the steps while most re-plans found the goal walled off by the keep-out and
-    ran through the sphere), `held` (held back that long by a sphere the path goes past or
-    through), `slowed` (neither: the command, slowed by re-plans and by waiting for the arm, ran
-    out of time)."""
+    `touched` (a sphere or the table touched a link), `goal_occupied` (`occupied`, the run's
+    `goal_occupied`: the goal could not be held safely at its end), `joint_limit` (a joint
+    ended within LIMIT_LOCK of the QP's joint-limit bound: the arm, pushed or steered there,
+    cannot follow the command that way), `walled_off` (the QP's obstacle rows held the arm
+    back in more than HELD_SHARE of the steps while most re-plans found the goal walled off by
+    the keep-out and ran through the sphere), `held` (held back that long by a sphere the path
+    goes past or through), `slowed` (neither: the command, slowed by re-plans and by waiting
+    for the arm, ran out of time)."""
     if summary["collisions"] > 0 or summary["table_contacts"] > 0:
         return "touched"
+    if occupied:
+        return "goal_occupied"
     q, bound = log["q"][-1], JointPositionLimit(cfg)  # the QP's joint-limit bounds
     if np.any(q - bound.lo < LIMIT_LOCK) or np.any(bound.hi - q < LIMIT_LOCK):
         return "joint_limit"
@@ -241,6 +277,7 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
     )
     speed, retreat = fastest_near_arm(cfg, log, cfg.qp.influence_distance, sc.safety_margin)
     outpaced = bool(retreat < -RETREAT_TOLERANCE)  # no joint motion keeps every link away
+    occupied = goal_occupied(log, goal, cfg, sc.safety_margin)
     c = s["control"]
     reasons = c["qp_fallback_reasons"]
     row.update(
@@ -262,7 +299,8 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         qp_infeasible=reasons.get("PROXQP_PRIMAL_INFEASIBLE", 0)
         + reasons.get("PROXQP_DUAL_INFEASIBLE", 0),
         goal_reached=s["goal_reached"],
-        stop_reason="" if s["goal_reached"] else stop_reason(s, log, cfg),
+        goal_occupied=occupied,
+        stop_reason="" if s["goal_reached"] else stop_reason(s, log, cfg, occupied),
         goal_error_m=s["goal_position_error_m"],
         goal_error_deg=s["goal_orientation_error_deg"],
         time_to_goal_s=time_to_goal(sc, log, goal),

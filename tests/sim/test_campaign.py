@@ -68,7 +68,8 @@ def test_outputs_are_complete_and_every_scenario_replays(small_campaign):
         runs = RUNS[skill][0]
         for key in ("runs", "guaranteed_runs", "guaranteed_unsafe_runs", "limit_violation_runs",
                     "transient_runs", "parked_runs", "goal_reached_transient",
-                    "goal_reached_parked"):  # fmt: skip
+                    "goal_reached_parked", "goal_free_transient_runs",
+                    "goal_reached_transient_goal_free"):  # fmt: skip
             assert key in summary
         assert summary["runs"] == runs == len(rows)
         assert json.loads((folder / "campaign.json").read_text()) == summary
@@ -82,6 +83,7 @@ def test_outputs_are_complete_and_every_scenario_replays(small_campaign):
             if r["outcome"] != "refused":  # a reason for every run that stopped short
                 assert (r["stop_reason"] == "") == r["goal_reached"], r["name"]
                 assert r["stop_reason"] in ("", *STOP_REASONS), r["stop_reason"]
+                assert isinstance(r["goal_occupied"], bool)
         stopped = sum(summary["stopped_transient"].values()) + sum(
             summary["stopped_parked"].values())
         assert stopped == sum(not r["goal_reached"] for r in rows if r["outcome"] != "refused")
@@ -208,8 +210,8 @@ def test_a_sphere_near_the_path_for_half_the_run_parks_on_it():
 
 
 def test_a_run_that_stops_short_says_why(robot_cfg):
-    """Touched first, then a joint locked at its limit, then held (walled off when most
-    re-plans ran through the sphere), else slowed."""
+    """Touched first, then a goal a sphere occupied at the end, then a joint locked at its
+    limit, then held (walled off when most re-plans ran through the sphere), else slowed."""
     import numpy as np
 
     from sim.campaign_run import stop_reason
@@ -218,14 +220,80 @@ def test_a_run_that_stops_short_says_why(robot_cfg):
     at_limit = posture.copy()
     at_limit[1] = robot_cfg.position_max[1] - robot_cfg.qp.joint_limit_margin
 
-    def why(q, touched=0, active=0, soft=0):
+    def why(q, touched=0, active=0, soft=0, occupied=False):
         s = {"collisions": touched, "table_contacts": 0,
              "control": {"steps": 100, "qp_obstacle_active_steps": active},
              "planner": {"hard": 10 - soft, "soft_only": soft}}  # fmt: skip
-        return stop_reason(s, {"q": q[None]}, robot_cfg)
+        return stop_reason(s, {"q": q[None]}, robot_cfg, occupied)
 
-    assert why(posture, touched=1, active=90) == "touched"
+    assert why(posture, touched=1, active=90, occupied=True) == "touched"
+    assert why(at_limit, active=90, occupied=True) == "goal_occupied"
     assert why(at_limit, active=90) == "joint_limit"
     assert why(posture, active=90, soft=8) == "walled_off"
     assert why(posture, active=90, soft=2) == "held"
     assert why(posture, active=30, soft=8) == "slowed"
+
+
+def test_a_goal_is_occupied_when_a_sphere_nears_the_arm_there_at_the_end(robot_cfg):
+    """A sphere within the margin of the elbow at the goal in the run's last second occupies
+    it; one outside the margin, or gone a second before the end, does not; nor does one that
+    only the branch the arm ended in meets, when the branch it started in holds the elbow
+    clear of it."""
+    import numpy as np
+
+    from controller.dynamics import RobotDynamics
+    from controller.ik import solve_ik
+    from controller.link_distances import LinkDistances
+    from controller.quaternion import matrix_to_quat
+    from controller.robot_model import build_panda_model
+    from sim.campaign_run import goal_occupied, sphere_pairs
+
+    posture = np.array(robot_cfg.impedance.posture)
+    panda = build_panda_model(robot_cfg)
+    dyn, ld = RobotDynamics(panda), LinkDistances(panda, robot_cfg.capsules)
+    k = ld.labels.index("panda_link4")
+
+    def elbow(q):
+        dyn.update(q, np.zeros(7))
+        ld.place(dyn)
+        return 0.5 * (ld.a_world[k] + ld.b_world[k])
+
+    here = elbow(posture)
+    goal = np.r_[dyn.tcp_position, matrix_to_quat(dyn.tcp_rotation)]
+    # the same goal with the elbow swung aside (a seed that turns joints 1, 3 and 5)
+    lo, hi = np.array(robot_cfg.position_min), np.array(robot_cfg.position_max)
+    seed = posture + np.array([0.8, 0.0, -1.2, 0.0, 0.0, 0.0, 0.0])
+    other = solve_ik(panda, goal[:3], dyn.tcp_rotation.copy(), seed, lo, hi)
+    away = here - elbow(other)
+    assert np.linalg.norm(away) > 0.06
+    away /= np.linalg.norm(away)
+    times = np.arange(0.0, 3.0, 0.001)
+
+    def placed(gap):
+        """A centre for the sphere (radius 3 cm) `gap` off the arm's surface at the goal, on the
+        line from the elbow on the side the other branch swings it away from."""
+        elbow(posture)
+        for t in np.arange(0.0, 0.3, 0.0005):
+            if sphere_pairs(ld, here + t * away, 0.03)[0].min() >= gap:
+                return here + t * away
+        raise AssertionError("no placement")
+
+    def occupied(gap, until=3.0, q0=posture):
+        """The sphere `placed(gap)` until `until` s, 1 m above after; the run starts at q0 and
+        ends at the posture."""
+        at = placed(gap)
+        pos = np.where((times < until)[:, None], at, at + [0.0, 0.0, 1.0])[:, None, :]
+        q = np.repeat(posture[None], len(times), 0)
+        q[0] = q0
+        log = {"q": q, "time": times, "obstacle_position": pos,
+               "obstacle_radius": np.array([0.03])}  # fmt: skip
+        return goal_occupied(log, goal, robot_cfg, 0.03)
+
+    assert occupied(0.01)  # within the 3 cm margin
+    assert occupied(0.01, until=2.5)  # in the last second
+    assert not occupied(0.01, until=1.5)  # gone a second before the end
+    assert not occupied(0.035)  # outside the margin
+    at = placed(0.01)
+    elbow(other)
+    assert sphere_pairs(ld, at, 0.03)[0].min() > 0.03  # the other branch is clear of it
+    assert not occupied(0.01, q0=other)  # so the start's branch holds the goal clear
