@@ -63,6 +63,20 @@ def test_transient_runs_reach_the_goal(small_campaign):
                                               if not r["goal_reached"]]  # fmt: skip
 
 
+def test_transient_runs_whose_goal_is_free_reach_it(small_campaign):
+    """The transient runs less those a sphere ended on the goal's arm (`goal_occupied`, which
+    no controller can hold safely) reach the goal in 95% of the runs at least."""
+    rows = [r for _, rs, _ in small_campaign.values() for r in rs if r["outcome"] != "refused"]
+    free = [r for r in rows if r["liveness"] == "transient" and not r["goal_occupied"]]
+    reached = sum(r["goal_reached"] for r in free)
+    assert len(free) >= 8
+    assert reached >= 0.95 * len(free), [(r["name"], r["stop_reason"]) for r in free
+                                         if not r["goal_reached"]]  # fmt: skip
+    for summary, rs, _ in small_campaign.values():
+        mine = [r for r in rs if r["liveness"] == "transient" and not r["goal_occupied"]]
+        assert summary["goal_free_transient_runs"] == len(mine)
+
+
 def test_outputs_are_complete_and_every_scenario_replays(small_campaign):
     for skill, (summary, rows, folder) in small_campaign.items():
         runs = RUNS[skill][0]
