@@ -1,12 +1,14 @@
 """Time the whole controller step (state in, torque out) with 4 obstacles inside the influence
 distance, over 10,000 steps of a closed loop on the MuJoCo Panda; print p50/p99/max and the split
-across Pinocchio, Ruckig, the impedance law, FCL and the QP.
+across Pinocchio, Ruckig, the impedance law, FCL and the QP, and the step's floor.
 
     python bench/control_step.py [--steps 10000] [--json FILE]
 
-The arm moves back and forth through three waypoints the whole time. Goal (issue 2): p99 <= 300 us
-and max <= 1 ms on one core. The baseline printed beside it is the
-same step with no obstacles at all (no distance rows), measured in the same run.
+The arm moves back and forth through three waypoints the whole time. Goals: p99 <= 300 us and
+max <= 1 ms on one core, and the step within 1.5 x its floor at p50. The baseline printed beside
+it is the same step with no obstacles at all (no distance rows), measured in the same run. The
+floor (bench/step_floor.py) is the same steps' library calls (Pinocchio, Ruckig, python-fcl on
+the same pairs, ProxSuite on the same QP, warm) replayed back to back with nothing else.
 """
 
 from __future__ import annotations
@@ -18,6 +20,11 @@ import os
 import time
 
 import numpy as np
+
+try:  # imported from the repository's root (the tests)
+    from bench.step_floor import FLOOR_PARTS, FloorRecorder, replay
+except ModuleNotFoundError:  # run as a script: its own folder is on the path
+    from step_floor import FLOOR_PARTS, FloorRecorder, replay
 
 from controller.controller import PARTS, CartesianController
 from controller.interface import ObstacleState
@@ -59,7 +66,10 @@ def _obstacles(anchors: np.ndarray, t: float) -> ObstacleState:
     return ObstacleState(pos, vel, acc, np.full(len(anchors), 0.03))
 
 
-def run(steps: int, with_obstacles: bool) -> dict[str, np.ndarray]:
+def run(steps: int, with_obstacles: bool, recorder: FloorRecorder | None = None
+        ) -> tuple[dict[str, np.ndarray], CartesianController, object]:  # fmt: skip
+    """The closed loop's step times (and each step's library calls into `recorder`, outside
+    the timed part); with the controller and the robot model it ran."""
     cfg = load_robot_config()
     panda = build_panda_model(cfg)
     robot = MujocoPanda(build_scene(cfg, [0.03] * 4))
@@ -86,12 +96,17 @@ def run(steps: int, with_obstacles: bool) -> dict[str, np.ndarray]:
         obs = _obstacles(anchors, i * 1e-3) if with_obstacles else ObstacleState.empty()
         robot.set_obstacles(obs)
         q, dq = robot.read_joint_state()
+        if recorder is not None:
+            recorder.before(ctrl)
         t0 = time.perf_counter()
         info = ctrl.step(q, dq, obs)
+        t1 = time.perf_counter()
+        if recorder is not None:
+            recorder.after(ctrl, obs)
         if info.path_done:  # keep the arm moving: back and forth along the waypoints
             ctrl.set_path(loop[1])
             loop.reverse()
-        total[i] = (time.perf_counter() - t0) * 1e6
+        total[i] = (t1 - t0) * 1e6
         robot.write_torque(info.tau)
         robot.step()
         pairs[i] = info.n_pairs
@@ -102,7 +117,7 @@ def run(steps: int, with_obstacles: bool) -> dict[str, np.ndarray]:
         "pairs": pairs,
         **parts,
         "fallbacks": np.array(ctrl.counters.qp_fallbacks),
-    }
+    }, ctrl, panda
 
 
 def noise_floor(steps: int, target_us: float) -> np.ndarray:
@@ -134,8 +149,11 @@ def main() -> None:
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})  # one core
     gc.disable()  # a real-time loop does not let the collector pause it
-    base = run(args.steps, with_obstacles=False)
-    meas = run(args.steps, with_obstacles=True)
+    base, _, _ = run(args.steps, with_obstacles=False)
+    recorder = FloorRecorder()
+    meas, ctrl, panda = run(args.steps, with_obstacles=True, recorder=recorder)
+    floor = replay(recorder.steps, ctrl, panda)
+    f50, f99, fmx = _pct(floor["total"])
     p50, p99, mx = _pct(meas["total"])
     b50, b99, bmx = _pct(base["total"])
     n50, n99, nmx = _pct(noise_floor(args.steps, p50))
@@ -148,6 +166,17 @@ def main() -> None:
         f"  baseline, no obstacles:            p50 {b50:.0f} us  p99 {b99:.0f} us  max {bmx:.0f} us"
     )
     print(f"  ratio p99 with/without obstacles: {p99 / b99:.2f}")
+    print(
+        f"  floor (the same library calls back to back): p50 {f50:.0f} us  p99 {f99:.0f} us  "
+        f"max {fmx:.0f} us;  step/floor p50 {p50 / f50:.2f}  p99 {p99 / f99:.2f}  (goal p50 <= 1.5)"
+    )
+    print(
+        "  floor split (p50 / p99 us):  "
+        + "  ".join(
+            f"{p} {np.percentile(floor[p], 50):.0f}/{np.percentile(floor[p], 99):.0f}"
+            for p in FLOOR_PARTS
+        )
+    )
     print(
         f"  machine noise floor (fixed work):  p50 {n50:.0f} us  p99 {n99:.0f} us  max {nmx:.0f} us"
         f"   (p99/p50 {n99 / n50:.2f}; the controller's is {p99 / p50:.2f})"
@@ -180,6 +209,13 @@ def main() -> None:
             "noise_floor_us_p50": n50,
             "noise_floor_us_p99": n99,
             "noise_floor_us_max": nmx,
+            "floor_us_p50": f50,
+            "floor_us_p99": f99,
+            "floor_us_max": fmx,
+            "step_floor_ratio_p50": p50 / f50,
+            "step_floor_ratio_p99": p99 / f99,
+            "floor_split_us_p50": {p: float(np.percentile(floor[p], 50)) for p in FLOOR_PARTS},
+            "floor_split_us_p99": {p: float(np.percentile(floor[p], 99)) for p in FLOOR_PARTS},
         }
         with open(args.json, "w") as f:
             json.dump(out, f, indent=2)

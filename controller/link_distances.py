@@ -91,6 +91,11 @@ class LinkDistances:
         self._unique_frame_list = [int(f) for f in self._unique_frames]
         self._frame_poses = np.zeros((len(self._unique_frames), 4, 4))
 
+    @property
+    def capsule_rotation(self) -> np.ndarray:
+        """(C, 3, 3) each capsule's axis frame (z along a-b) from the last `place`."""
+        return self._cap_rotation
+
     def place(self, dyn: RobotDynamics) -> None:
         """World endpoints of every capsule for the configuration in `dyn`."""
         H, oMf = self._frame_poses, dyn.data.oMf

@@ -67,6 +67,11 @@ class PathTiming:
 
     # ------------------------------------------------------------------ state
     @property
+    def ruckig_input(self) -> InputParameter:
+        """Ruckig's input parameter, as the last step left it (read by bench/step_floor)."""
+        return self._inp
+
+    @property
     def dt(self) -> float:
         return self._dt
 
