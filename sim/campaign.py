@@ -257,7 +257,8 @@ def read_table(file: Path) -> list[dict]:
 
 
 def campaign_figure(rows: list[dict], file: Path, guaranteed_speed: float) -> None:
-    """Clearance and goal error against the fastest obstacle speed near the arm, a dot a run."""
+    """Clearance and goal error against the fastest obstacle speed near the arm, a dot a run;
+    a ring around the goal error of each run whose goal a sphere occupied at the end."""
     from matplotlib.figure import Figure
 
     ran = [r for r in rows if r["outcome"] != "refused"]
@@ -274,6 +275,13 @@ def campaign_figure(rows: list[dict], file: Path, guaranteed_speed: float) -> No
                  for r in sel]  # fmt: skip
         ax1.scatter(v, clear, s=12, c=c, label=f"{out} ({len(sel)})")
         ax2.scatter(v, [1e3 * r["goal_error_m"] for r in sel], s=12, c=c)
+    occupied = [r for r in ran if r.get("goal_occupied")]
+    if occupied:
+        ax2.scatter([r["fastest_obstacle_speed_near_arm"] for r in occupied],
+                    [1e3 * r["goal_error_m"] for r in occupied], s=40, facecolors="none",
+                    edgecolors="tab:blue", lw=0.8,
+                    label=f"goal occupied at the end ({len(occupied)})")  # fmt: skip
+        ax2.legend(fontsize=7)
     for ax in (ax1, ax2):
         ax.axvline(guaranteed_speed, color="grey", ls=":", lw=1)
         ax.set_xlabel("fastest obstacle speed near the arm (m/s)")
