@@ -136,15 +136,16 @@ def replay(steps: list[StepCalls], ctrl: CartesianController, panda: PandaModel
         t1 = time.perf_counter()
         otg.update(inp, out)
         t2 = time.perf_counter()
+        for obj, centre in zip(objs, st.sphere_centre, strict=True):  # each sphere once
+            obj.setTranslation(centre)
         placed = set()
         for c, k, touching in zip(st.capsule.tolist(), st.sphere.tolist(), st.touching.tolist(),
                                   strict=True):  # fmt: skip
             cap = capsules[c]
-            if c not in placed:
+            if c not in placed:  # each capsule once, as the step places them
                 cap.setRotation(st.capsule_rotation[c])
                 cap.setTranslation(st.capsule_centre[c])
                 placed.add(c)
-            objs[k].setTranslation(st.sphere_centre[k])
             fcl.distance(cap, objs[k], signed if touching else request, fcl.DistanceResult())
         t3 = time.perf_counter()
         qp.update(H, g, None, None, C, lo, hi, lb, ub, update_preconditioner=False)
