@@ -10,7 +10,7 @@ by default. The baseline,
 measured in the same run, is the published reference code's approach: a networkx graph with the
 same weights, deep-copied per query, re-weighted edge by edge, and networkx Dijkstra; it shares
 our smoothing and decoding.
-Goal (issue 4): p99 <= 1 ms on one core, speed-up >= 100.
+Goal: p99 <= 1 ms on one core, speed-up >= 100.
 """
 
 from __future__ import annotations

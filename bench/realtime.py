@@ -1,4 +1,4 @@
-"""Real time on two cores (issue 5): run a geodesic scenario paced to the wall clock, the planner
+"""Real time on two cores: run a geodesic scenario paced to the wall clock, the planner
 in its own process, and print the deadline and planner figures, beside a baseline run of the same
 scenario without the planner (the straight pose interpolation, the same QP) to show what the
 planner process costs the control loop.

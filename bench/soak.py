@@ -1,4 +1,4 @@
-"""Soak (issue 6): the pour skill repeated, can to cup and back, for 10 minutes in real time while
+"""Soak: the pour skill repeated, can to cup and back, for 10 minutes in real time while
 three spheres wander across its path (bench/soak_pour.yaml), and what a long run does: collisions,
 the smallest clearance against the margin, control cycles over 1 ms per minute (the first minute
 against the last) and the resident memory of the control and the planner process (minute 1

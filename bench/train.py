@@ -1,5 +1,5 @@
 """Time the training of a skill's VAE on this machine: total, the two phases, and the epoch-time
-percentiles of each, against the issue's budget (grasp: at most 5 minutes on 2 cores).
+percentiles of each, against its budget (grasp: at most 5 minutes on 2 cores).
 
     python bench/train.py [--skill grasp] [--repeats 1] [--budget-s 300] [--json FILE]
 

@@ -93,7 +93,7 @@ class JointVelocityLimit:
 
 
 class ObstacleDistance:
-    """Second-order barrier on each close link-obstacle pair (DESIGN.md section 5):
+    """Second-order barrier on each close link-obstacle pair (docs/design.md section 5):
 
     d'' + k1 d' + k2 (d - d_safe) >= 0, d' = n^T (J_p dq - v_obs),
     d'' ~ n^T (J_p ddq + dJ_p dq - a_obs), n the unit normal from the obstacle to the link.

@@ -1,8 +1,8 @@
-"""Cartesian impedance law (DESIGN.md section 5), in the world-aligned TCP frame.
+"""Cartesian impedance law (docs/design.md section 5), in the world-aligned TCP frame.
 
 tau = J^T (K e + D (v_d - v) + Lambda a_d) + N^T tau_null + C(q,dq) dq + g(q),
 e = [p_d - p; log(R_d R^T)], Lambda = (J M^-1 J^T)^-1, D = 2 zeta sqrt(K Lambda_ii) per task axis
-(critically damped for the arm's real task-space inertia: DESIGN.md's D = 2 sqrt(K) assumes unit
+(critically damped for the arm's real task-space inertia: the plain law's D = 2 sqrt(K) assumes unit
 mass, which over-damps the light wrist axes until the 1 kHz discretisation chatters), and the
 dynamically consistent null-space projector N^T = I - J^T Lambda J M^-1 on a posture spring.
 """

@@ -12,7 +12,7 @@ from numba import njit
 
 @njit(cache=True)
 def impedance_torque(J, M, nle, q, dq, e, v_d, a_d, K, zeta, Kn, Dn, posture, damping):
-    """tau = J^T (K e + D (v_d - v) + Lambda a_d) + N^T tau_posture + nle (DESIGN.md section 5).
+    """tau = J^T (K e + D (v_d - v) + Lambda a_d) + N^T tau_posture + nle (docs/design.md 5).
 
     Lambda = (J M^-1 J^T + damping I)^-1, N^T = I - J^T Lambda J M^-1, and per task axis
     D = 2 zeta sqrt(K Lambda_ii): critically damped for the arm's own task-space inertia.

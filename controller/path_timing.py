@@ -3,7 +3,7 @@
 Each step advances s towards the next stop point (target velocity and acceleration 0) with
 max_velocity = the path's look-ahead speed cap (curvature and speed limits) and max_acceleration =
 the tangential share of the acceleration budget, so the Cartesian limits of `TimingLimits` hold.
-A replacement path continues from the projection of the current command (DESIGN.md section 5).
+A replacement path continues from the projection of the current command (docs/design.md section 5).
 Ruckig's `intermediate_positions` is never used (the community build sends it to a cloud API).
 """
 

@@ -1,4 +1,4 @@
-"""The re-planner in its own process (DESIGN.md section 7): the control loop never waits for it.
+"""The re-planner in its own process (docs/design.md 7): the control loop never waits for it.
 
 The control side writes a request (the id of the path it tracks, the command's arc length and
 speed on it, the obstacles' centres and radii) into a small shared control block and bumps a

@@ -1,4 +1,4 @@
-"""Unit quaternion helpers, (w, x, y, z) order everywhere (DESIGN.md section 2).
+"""Unit quaternion helpers, (w, x, y, z) order everywhere (docs/design.md section 2).
 
 All functions take arrays whose last axis holds the 4 (or 3, or 3x3) components and broadcast
 over leading axes. Rotations map body to world: v_world = R(q) v_body, and the world-frame angular
@@ -164,5 +164,5 @@ def quat_make_continuous(q: ArrayLike) -> Array:
 
 
 def quat_error_rotvec(q_target: ArrayLike, q: ArrayLike) -> Array:
-    """World-frame rotation vector r with exp(r) * q = q_target (the log(R_d R^T) of DESIGN 5)."""
+    """World-frame rotation vector r with exp(r) * q = q_target (log(R_d R^T), docs/design.md 5)."""
     return quat_to_rotvec(quat_multiply(q_target, quat_conjugate(q)))

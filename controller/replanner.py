@@ -1,4 +1,4 @@
-"""Geodesic re-planning for the control loop (paper Sec. IV-B/C, DESIGN.md section 7).
+"""Geodesic re-planning for the control loop (paper Sec. IV-B/C, docs/design.md section 7).
 
 Each re-plan starts at a pose a little ahead of the command on the path being tracked, plans the
 geodesic from there to the goal with the obstacles' current positions in the ambient metric, and

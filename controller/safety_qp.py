@@ -3,7 +3,7 @@
 minimise 1/2 (ddq - ddq_imp)^T H (ddq - ddq_imp),  ddq_imp = M^-1 (tau_imp - C dq - g),
 H = M + w J^T Lambda J,
 subject to every constraint's rows; tau = M ddq + C dq + g is sent. With w = 0 this is the distance
-to the impedance torque in the M^-1 metric (DESIGN.md section 5); w > 0 (`task_weight`) adds the
+to the impedance torque in the M^-1 metric (docs/design.md 5); w > 0 (`task_weight`) adds the
 TCP-acceleration error in the Lambda metric, so that the filter prefers null-space corrections
 (an elbow swings away from an obstacle instead of dragging the TCP off its path).
 

@@ -1,4 +1,4 @@
-"""The demonstration dataset format (DESIGN.md section 2) and its checked load/save.
+"""The demonstration dataset format (docs/design.md section 2) and its checked load/save.
 
 `.npz` keys: `position` (N,P) float, `orientation` (N,Q) unit rows, `demo` (N,) int demo index,
 `time` (N,) seconds from each demo's start, optional `group` (N,) int (mode of a multi-mode task).

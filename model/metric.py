@@ -1,4 +1,4 @@
-"""The latent metric induced by the decoder (paper Sec. III and IV-B, DESIGN.md section 3).
+"""The latent metric induced by the decoder (paper Sec. III and IV-B, docs/design.md section 3).
 
     M(z) = J_mu^T M_X J_mu + J_sigma^T M_X J_sigma + J_m^T J_m + J_s^T J_s,
 

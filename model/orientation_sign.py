@@ -1,6 +1,6 @@
 """The hemisphere of a skill's orientations: which of q and -q the encoder calls "plus".
 
-q and -q are the same orientation and the recorded signs are arbitrary (DESIGN.md section 2: the
+q and -q are the same orientation and the recorded signs are arbitrary (docs/design.md 2: the
 data are never sign-fixed; training doubles them). The encoder still needs one convention to send
 q and -q to the two separate latent clusters of the paper: the sign of q . q_ref, with q_ref the
 mean orientation of the demonstrations once their signs are made consistent. This module only

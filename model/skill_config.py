@@ -18,7 +18,7 @@ Pos = Annotated[float, Field(gt=0)]
 
 
 class ModelConfig(StrictModel):
-    """The VAE on R^P x S^Q (DESIGN.md section 3)."""
+    """The VAE on R^P x S^Q (docs/design.md section 3)."""
 
     latent_dim: Annotated[int, Field(ge=1, le=8)] = 2
     hidden: tuple[PosInt, ...] = (200, 100)  # encoder widths; the decoder mirrors them

@@ -1,4 +1,4 @@
-"""Two-phase training of the VAE (paper Sec. III, DESIGN.md section 3).
+"""Two-phase training of the VAE (paper Sec. III, docs/design.md section 3).
 
 The data are doubled: every row once with q and once with -q.
 

@@ -1,4 +1,4 @@
-"""The VAE on R^P x S^Q of paper Sec. III (DESIGN.md section 3).
+"""The VAE on R^P x S^Q of paper Sec. III (docs/design.md section 3).
 
 Generative model: p(z) = N(0, I_d),
     p(x, q | z) = N(x | mu(z), diag sigma^2(z))
@@ -229,5 +229,5 @@ class GeoVAE(nn.Module):
         return (-0.5 * r**2 - torch.log(sigma_n) - 0.9189385332046727).sum(-1)
 
     def log_pq(self, q: Tensor, m: Tensor, kappa: Tensor) -> Tensor:
-        """Antipodal vMF mixture log-likelihood (DESIGN.md section 3)."""
+        """Antipodal vMF mixture log-likelihood (docs/design.md section 3)."""
         return antipodal_log_density(q, m, kappa)

@@ -1,4 +1,4 @@
-"""Von Mises-Fisher densities on S^{D-1} in log space (paper Sec. III, DESIGN.md section 3).
+"""Von Mises-Fisher densities on S^{D-1} in log space (paper Sec. III, docs/design.md section 3).
 
 vMF(q | m, k) = C_D(k) exp(k m.q),
 log C_D(k) = (D/2 - 1) log k - (D/2) log(2 pi) - log I_{D/2-1}(k).
@@ -36,7 +36,7 @@ def log_bessel_iv(nu: float, kappa: Tensor) -> Tensor:
 
 
 def log_normaliser(kappa: Tensor, D: int) -> Tensor:
-    """log C_D(k) of the vMF on S^{D-1} (DESIGN.md section 3), for D in {2, 3, 4}.
+    """log C_D(k) of the vMF on S^{D-1} (docs/design.md section 3), for D in {2, 3, 4}.
 
     D=4: log C_4 = log k - 2 log(2 pi) - log I_1(k), i.e. C_4 = k / (4 pi^2 I_1(k)).
     D=3: log C_3 = log k - log(4 pi) - log sinh k (I_{1/2} in closed form).
@@ -60,7 +60,7 @@ def log_density(q: Tensor, m: Tensor, kappa: Tensor) -> Tensor:
 
 
 def antipodal_log_density(q: Tensor, m: Tensor, kappa: Tensor) -> Tensor:
-    """log(1/2 vMF(q | m, k) + 1/2 vMF(q | -m, k)) (DESIGN.md section 3).
+    """log(1/2 vMF(q | m, k) + 1/2 vMF(q | -m, k)) (docs/design.md section 3).
 
     = log C(k) + k|m.q| + log((1 + exp(-2k|m.q|)) / 2), computed as
     log C(k) + logaddexp(k m.q, -k m.q) - log 2: never exp then log. Even in q by construction.

@@ -1,4 +1,4 @@
-"""Spherical obstacles as an ambient metric on positions (paper Sec. IV-B, DESIGN.md section 3):
+"""Spherical obstacles as an ambient metric on positions (paper Sec. IV-B, docs/design.md 3):
 
     M_X(x) = a(x) I,   a(x) = 1 + sum_i eta_i exp(-|x - o_i|^2 / (2 r_i^2)).
 

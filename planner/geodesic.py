@@ -1,4 +1,4 @@
-"""Geodesic queries on the cached latent graph (paper Sec. IV-C, DESIGN.md section 4).
+"""Geodesic queries on the cached latent graph (paper Sec. IV-C, docs/design.md section 4).
 
 Start and goal poses are encoded (encoder mean). The search enters the graph from the start's
 code along straight segments to the 3 x 3 nodes around it and leaves it the same way to either

@@ -1,4 +1,4 @@
-"""The cached latent graph of paper Sec. IV-C (DESIGN.md section 4).
+"""The cached latent graph of paper Sec. IV-C (docs/design.md section 4).
 
 A G x G grid over the latent box of the model's RBF centres (the k-means centres of the encoded
 training data) in one half-plane (half = +1: z1 > 0, -1: z1 < 0) plus a margin, 8-connected. The

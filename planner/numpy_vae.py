@@ -1,7 +1,7 @@
 """A numpy copy of a trained VAE's encoder mean and decoder (float64), for the planner's run time.
 
 The planner decodes spline samples and encodes start and goal poses on every query; doing that in
-numpy avoids torch's per-call overhead and keeps torch out of the run-time path (DESIGN.md
+numpy avoids torch's per-call overhead and keeps torch out of the run-time path (docs/design.md
 section 4). The arithmetic is that of model.vae.GeoVAE: tanh MLPs, m = u / |u|, and the RBF
 uncertainty 1/sigma^2 = W phi(z) + eps, kappa = W' phi(z) + eps' with the two-scale features
 phi_k = exp(-|z - c_k|^2 / h^2) + f exp(-|z - c_k|^2 / H^2).

@@ -436,7 +436,7 @@ def summarise(
     contact_steps: int,
     table_contacts: int,
 ) -> dict[str, Any]:
-    """The figures of summary.json (keys as issue 2 names them)."""
+    """The figures of summary.json (keys as docs/usage.md names them)."""
     track = np.linalg.norm(log["command_pose"][:, :3] - log["tcp_pose"][:, :3], axis=1)
     track_deg = np.degrees(quat_angle(log["command_pose"][:, 3:], log["tcp_pose"][:, 3:]))
     violations = limit_violations(cfg, log)

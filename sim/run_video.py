@@ -1,6 +1,6 @@
 """`video.mp4` of a run, replayed from its log after the run (the control loop never renders):
 the logged joint positions and obstacle centres are put into a fresh copy of the scene and drawn
-by MuJoCo's offscreen renderer (headless: MUJOCO_GL=egl or osmesa, DESIGN.md section 6), then
+by MuJoCo's offscreen renderer (headless: MUJOCO_GL=egl or osmesa, docs/design.md section 6), then
 encoded by imageio-ffmpeg. The rendering runs in a child process (`python -m sim.run_video LOG
 OUT [--robot FILE]`): a GL context that cannot be made aborts the process that asks for it, so
 only the child can die of it, and the run says in one line why there is no video."""

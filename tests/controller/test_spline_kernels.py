@@ -1,5 +1,5 @@
 """The compiled spline arithmetic of PosePath against scipy's own spline evaluation and the
-kinematics written out in numpy (DESIGN.md section 5: omega_s = 2 vec(Q' conj Q) / |Q|^2)."""
+kinematics written out in numpy (docs/design.md section 5: omega_s = 2 vec(Q' conj Q) / |Q|^2)."""
 
 from __future__ import annotations
 

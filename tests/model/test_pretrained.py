@@ -23,7 +23,7 @@ PRETRAINED = Path(__file__).resolve().parents[2] / "model" / "pretrained"
 FIGURES = Path(__file__).resolve().parents[2] / "docs" / "figures"
 ROBOT_SKILLS = ("grasp", "pour")
 SKILLS = (*ROBOT_SKILLS, "toy_jc")
-MAX_MEDIAN_POS_M = 0.005  # issue 3: median reconstruction error of grasp and pour
+MAX_MEDIAN_POS_M = 0.005  # the goal for the median reconstruction error of grasp and pour
 MAX_MEDIAN_ORI_DEG = 3.0
 
 

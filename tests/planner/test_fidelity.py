@@ -1,7 +1,7 @@
 """Paper Sec. IV-A on the shipped grasp and pour skills: the geodesic between a demonstration's
 first and last pose reproduces the demonstration (DTW distances), far better than the straight
 line in latent space (the Euclidean baseline); the grasp geodesics carry the demonstrated 90
-degree turn. Issue 4 asks for every demo within 1.5 cm and 5 degrees; the figures are printed and
+degree turn. The goal: every demo within 1.5 cm and 5 degrees; the figures are printed and
 the assertions say what holds."""
 
 from __future__ import annotations

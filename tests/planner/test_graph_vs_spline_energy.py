@@ -1,5 +1,5 @@
 """The graph geodesic against the slower spline-energy geodesic (paper eq. 13) on the same end
-points: 10 random pairs of grasp demonstration poses. Issue 4 asks for the Riemannian lengths
+points: 10 random pairs of grasp demonstration poses. The goal: the Riemannian lengths
 within 5% on all. The node path alone was within 5% on 8 (the others 5.8% and 12.9% longer, at
 G = 150 and 200 too: the valleys, h = 0.052, are narrower than the grid's spacing, 0.046 x
 0.080, and run at slants its 8 directions only approximate); the planner's refinement of the

@@ -1,4 +1,4 @@
-"""Obstacles on the grasp demonstrations' paths (issue 4): spheres of radius 5 cm that the
+"""Obstacles on the grasp demonstrations' paths: spheres of radius 5 cm that the
 obstacle-free geodesic passes through; with them the planner's path keeps at least r + 1 cm from
 every centre (soft metric plus the hard mode with a 1 cm clearance); removing them restores the
 obstacle-free weights bit for bit."""

@@ -1,5 +1,5 @@
 """Multi-mode pouring (paper Fig. 6) on the shipped pour skill: from the grasp of can i to the
-pour pose over cup j, for all 9 pairs. The figures are printed. Issue 4 asks that for every pair
+pour pose over cup j, for all 9 pairs. The figures are printed. The goal: for every pair
 a geodesic exist that stays within 3 cm of the demonstrations: the direct geodesic does, for
 all 9 (the pour model trained with seed 0 left can 2 to cups 0 and 1 up to 38 mm off, where
 groups 2's and 1's carries run 7-10 cm apart; configs/skills/pour.yaml). The geodesics through

@@ -1,5 +1,5 @@
 """Paper Fig. 4-5 on toy_jc: geodesics between demo ends stay on the data, unlike the straight
-line in latent space (issue 4: mean distance to the nearest training point at most a third)."""
+line in latent space (the goal: mean distance to the nearest training point at most a third)."""
 
 from __future__ import annotations
 

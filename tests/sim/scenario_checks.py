@@ -1,4 +1,4 @@
-"""What every shipped scenario must show in its summary (issues 2 and 5), shared by the tests of
+"""What every shipped scenario must show in its summary, shared by the tests of
 the scripted and the geodesic scenarios."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Robot demonstrations (issue 3 item 2): configs, scripted motions, scene objects, recordings.
+"""Robot demonstrations: configs, scripted motions, scene objects, recordings.
 
 The recordings run the real controller closed-loop in MuJoCo; each skill is recorded ONCE per test
 session (module fixtures) and the expensive tests are marked `slow`.

@@ -1,4 +1,4 @@
-"""Fault injection (issue 6): each fault of sim.faults injected into the default scenario
+"""Fault injection: each fault of sim.faults injected into the default scenario
 (grasp_moving_obstacle, lock-step unless said otherwise) on the real MuJoCo Panda, planner, QP.
 Each run: zero collisions, zero limit violations, no NaN torque, and summary.json's `faults`
 names the fault and says how it was handled."""

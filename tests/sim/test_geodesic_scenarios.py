@@ -1,4 +1,4 @@
-"""The shipped geodesic scenarios, lock-step on the MuJoCo Panda with the shipped skills (issue 5):
+"""The shipped geodesic scenarios, lock-step on the MuJoCo Panda with the shipped skills:
 each succeeds for seeds 0-4 (goal within 1 cm and 5 degrees, no collision, clearance at least the
 margin minus 2 mm, no limit violation, no NaN); pour_free for all 9 (can, cup) pairs; and the
 learned skill's obstacle metric against the straight pose interpolation with the same QP."""
@@ -76,7 +76,7 @@ def test_pour_hybrid_passes_through_a_third_group(robot_cfg):
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1])
 def test_without_the_obstacle_metric_the_qp_holds_the_arm_back_far_more(robot_cfg, seed):
-    """What the learned skill's obstacle metric adds (issue 5): the straight pose interpolation
+    """What the learned skill's obstacle metric adds: the straight pose interpolation
     from the same start to the same goal, with the same QP, either fails or has the QP's
     obstacle barrier bind (hold the arm back) at many times more control steps. The geodesic is
     re-planned at every move of the sphere (keep_clear off), so that the metric bends it all

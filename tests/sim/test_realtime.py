@@ -1,4 +1,4 @@
-"""Real time on two cores (issue 5), loose bounds (the figures come from bench/realtime.py): the
+"""Real time on two cores, loose bounds (the figures come from bench/realtime.py): the
 loop paced to the wall clock with the planner in its own process keeps its 1 ms cycle nearly
 always, never stalls, and the planner keeps answering while the obstacle moves.
 
