@@ -197,7 +197,7 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
         # why the runs that did not reach the goal stopped short (campaign_run.stop_reason)
         "stopped_transient": reasons(transient),
         "stopped_parked": reasons(parked),
-        # of the transient runs, those whose goal no sphere occupied in the last second
+        # of the transient runs, those whose goal no sphere occupied at the end
         # (campaign_run.goal_occupied), and the share of them that reached it
         "goal_free_transient_runs": len(free),
         "goal_reached_transient_goal_free": rate(free),

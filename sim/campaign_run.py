@@ -8,7 +8,7 @@ safety margin + 5 cm of the obstacle-free geodesic, the demonstrated way from th
 goal, or is that near it for at least half of the run) or `transient` (every other run: each
 sphere near the path for less than half of it). A run that stopped short says why
 (`stop_reason`), and every run whether its goal was occupied at the end (`goal_occupied`: a
-sphere within the margin of the arm placed at the goal in its last second).
+sphere within the margin of the arm placed at the goal at its end).
 """
 
 from __future__ import annotations
@@ -38,7 +38,6 @@ RETREAT_NEAR = 0.02  # m beyond the margin: links this near a sphere must all re
 RETREAT_TOLERANCE = 0.005  # m/s: a retreat speed below minus this, the sphere outpaces the arm
 HELD_SHARE = 0.5  # a run whose QP obstacle rows bound in more of its steps was held by spheres
 LIMIT_LOCK = 0.02  # rad: a joint this near the QP's joint-limit bound at the end is locked there
-OCCUPIED_WINDOW = 1.0  # s: a goal occupied in the run's last second cannot be reached in it
 STOP_REASONS = ("touched", "goal_occupied", "joint_limit", "walled_off", "held", "slowed")
 
 
@@ -176,18 +175,17 @@ def time_to_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> 
 
 def goal_occupied(log: dict[str, np.ndarray], goal: np.ndarray, cfg: RobotConfig,
                   margin: float) -> bool:  # fmt: skip
-    """Whether, at some moment of the run's last OCCUPIED_WINDOW, a sphere's surface came within
-    `margin` of the arm placed at the goal pose, both in the configuration IK reaches from the
-    run's last one (the arm's branch of its redundancy at the end) and in the one it reaches from
-    the first (the branch the skill started in). Then the arm could not have held the goal
-    safely at the run's end in either. A branch IK does not reach within the joint limits
+    """Whether, at the run's last step, a sphere's surface lies within `margin` of the arm placed
+    at the goal pose, both in the configuration IK reaches from the run's last one (the arm's
+    branch of its redundancy at the end) and in the one it reaches from the first (the branch
+    the skill started in). Then the arm could not have been at the goal at the end, in either
+    branch, without breaking the margin. A branch IK does not reach within the joint limits
     counts as unoccupied."""
     pos, radius = log["obstacle_position"], log["obstacle_radius"]
     if pos.shape[1] == 0:
         return False
     panda = build_panda_model(cfg)
     dyn, ld = RobotDynamics(panda), LinkDistances(panda, cfg.capsules)
-    last = log["time"] >= log["time"][-1] - OCCUPIED_WINDOW
     for seed in (log["q"][-1], log["q"][0]):
         try:
             q = solve_ik(panda, goal[:3], quat_to_matrix(goal[3:]), seed,
@@ -197,7 +195,7 @@ def goal_occupied(log: dict[str, np.ndarray], goal: np.ndarray, cfg: RobotConfig
         dyn.update(q, np.zeros_like(q))
         ld.place(dyn)
         if not any(sphere_pairs(ld, c, float(radius[k]))[0].min() < margin
-                   for centres in pos[last][::SPEED_EVERY] for k, c in enumerate(centres)):
+                   for k, c in enumerate(pos[-1])):  # fmt: skip
             return False
     return True
 
