@@ -64,6 +64,9 @@ class ReplanSettings:
     moved: float = 0.0001  # m: an obstacle that moved less than this since the last plan has not
     spacing: float = 0.01  # scaled arc length between the samples a path is fitted through
     keep_clear: bool = True  # keep the tracked path while it keeps out of every sphere
+    # m/s: a sphere faster than this is left to the safety filter (None: the timing's
+    # max_linear_velocity, the fastest the command moves; see Replanner.spheres)
+    plan_speed: float | None = None
 
 
 @dataclass
@@ -171,9 +174,21 @@ class Replanner:
 
     # ---- obstacles ------------------------------------------------------------------------
     def spheres(self, obstacles: ObstacleState) -> list[Sphere]:
+        """The planner's spheres: each obstacle no faster than `plan_speed`, inflated. A faster
+        sphere is left out: it moves further than the command in any time, so by the time the
+        arm reaches a place it now holds it is elsewhere, and a way drawn round it is stale on
+        arrival (each re-plan against a circling sphere turned the command back: it crawled at
+        1-6 cm/s on hairpins and never reached the goal). The QP's barriers hold the arm while
+        such a sphere passes; once it slows below `plan_speed` (a crossing that stops on the
+        path) it is planned round again."""
         s = self.settings
-        return [Sphere(tuple(map(float, c)), float(r) + s.inflate, s.eta)
-                for c, r in zip(obstacles.position, obstacles.radius, strict=True)]  # fmt: skip
+        fast = self.limits.max_linear_velocity if s.plan_speed is None else s.plan_speed
+        out = []
+        for c, v, r in zip(obstacles.position.tolist(), obstacles.velocity.tolist(),
+                           obstacles.radius.tolist(), strict=True):  # fmt: skip
+            if math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) <= fast:
+                out.append(Sphere((c[0], c[1], c[2]), r + s.inflate, s.eta))
+        return out
 
     def obstacles_moved(self, obstacles: ObstacleState) -> bool:
         """Whether any obstacle centre moved by more than `moved` since the last plan. In plain

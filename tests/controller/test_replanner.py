@@ -191,3 +191,28 @@ def test_a_keep_out_holding_the_start_is_shrunk_and_the_path_still_goes_round(gr
     d_free = min(np.linalg.norm(pose(free, x)[:3] - centre) for x in s_free)
     print(f"\nclosest to the centre: {d_new * 1000:.0f} mm, free path {d_free * 1000:.0f} mm")
     assert d_new >= shrunk.radius and d_new > d_free + 0.02
+
+
+def test_a_sphere_faster_than_the_command_is_left_to_the_safety_filter(grasp):
+    """A sphere on the path ahead moving faster than the command's top speed is not planned
+    round (the path is kept: by the time the arm gets there the sphere is elsewhere); the same
+    sphere at the command's top speed or slower is, and `plan_speed` moves the line."""
+    planner, start, goal, limits = grasp
+    rp = Replanner(planner, goal, limits)
+    old = rp.first_path(start, ObstacleState.empty())
+    s_now = 0.2 * old.length
+    ahead = pose(old, 0.6 * old.length)[:3]
+
+    def moving(speed: float) -> ObstacleState:
+        obs = obstacle(ahead)
+        obs.velocity[0] = [0.0, speed, 0.0]
+        return obs
+
+    top = limits.max_linear_velocity
+    assert [len(rp.spheres(moving(v))) for v in (0.0, top, 1.01 * top, 4 * top)] == [1, 1, 0, 0]
+    assert rp.replan(s_now, 0.1, moving(2.0 * top)) is None and rp.path is old
+    assert rp.stats.kept == 1
+    new = rp.replan(s_now, 0.1, moving(0.5 * top))
+    assert new is not None and rp.path is new
+    wide = Replanner(planner, goal, limits, ReplanSettings(plan_speed=4.0 * top))
+    assert len(wide.spheres(moving(2.0 * top))) == 1
