@@ -36,7 +36,7 @@ COLUMNS = (
     "limit_steps_after_contact", "qp_fallbacks",
     "qp_relaxed", "qp_braked", "qp_max_iter", "qp_infeasible", "goal_reached", "goal_occupied",
     "stop_reason", "goal_error_m",
-    "goal_error_deg", "time_to_goal_s", "duration_s", "safety_margin_m",
+    "goal_error_deg", "time_to_goal_s", "goal_arrived_s", "duration_s", "safety_margin_m",
     "fastest_obstacle_speed_near_arm", "outpaces_arm", "retreat_speed_min", "step_us_max", "reason",
 )  # fmt: skip
 
@@ -162,6 +162,9 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
     def rate(sel: list[dict]) -> float | None:
         return None if not sel else sum(r["goal_reached"] for r in sel) / len(sel)
 
+    def arrived(sel: list[dict]) -> float | None:
+        return None if not sel else sum(r.get("goal_arrived_s") is not None for r in sel) / len(sel)
+
     def reasons(sel: list[dict]) -> dict[str, int]:
         stopped = Counter(r.get("stop_reason") or "unknown" for r in sel if not r["goal_reached"])
         return dict(sorted(stopped.items()))
@@ -194,6 +197,9 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
         "parked_runs": len(parked),
         "goal_reached_transient": rate(transient),
         "goal_reached_parked": rate(parked),
+        # the share that came to the goal at some time, whether they stayed there or not
+        "goal_arrived_transient": arrived(transient),
+        "goal_arrived_parked": arrived(parked),
         # why the runs that did not reach the goal stopped short (campaign_run.stop_reason)
         "stopped_transient": reasons(transient),
         "stopped_parked": reasons(parked),
@@ -240,7 +246,7 @@ def read_table(file: Path) -> list[dict]:
             "qp_fallbacks", "qp_relaxed",
             "qp_braked", "qp_max_iter", "qp_infeasible"}  # fmt: skip
     floats = {"min_clearance_m", "goal_error_m", "goal_error_deg", "time_to_goal_s",
-              "duration_s", "safety_margin_m", "fastest_obstacle_speed_near_arm",
+              "goal_arrived_s", "duration_s", "safety_margin_m", "fastest_obstacle_speed_near_arm",
               "retreat_speed_min", "step_us_max"}  # fmt: skip
     rows = []
     with open(file, newline="") as f:

@@ -38,7 +38,8 @@ RETREAT_NEAR = 0.02  # m beyond the margin: links this near a sphere must all re
 RETREAT_TOLERANCE = 0.005  # m/s: a retreat speed below minus this, the sphere outpaces the arm
 HELD_SHARE = 0.5  # a run whose QP obstacle rows bound in more of its steps was held by spheres
 LIMIT_LOCK = 0.02  # rad: a joint this near the QP's joint-limit bound at the end is locked there
-STOP_REASONS = ("touched", "goal_occupied", "joint_limit", "walled_off", "held", "slowed")
+STOP_REASONS = ("touched", "goal_occupied", "pushed_off", "joint_limit", "walled_off", "held",
+                "slowed")
 
 
 def rest_positions(sc: Scenario) -> list[tuple[int, np.ndarray]]:
@@ -173,6 +174,16 @@ def time_to_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> 
     return float(log["time"][first])
 
 
+def arrival_time(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> float | None:
+    """The first time the TCP came within the goal tolerances (whether it stayed or not), or
+    None if it never did."""
+    err = np.linalg.norm(log["tcp_pose"][:, :3] - goal[:3], axis=1)
+    deg = np.degrees(quat_angle(log["tcp_pose"][:, 3:], goal[3:]))
+    ok = np.flatnonzero((err <= sc.goal_position_tolerance)
+                        & (deg <= sc.goal_orientation_tolerance_deg))  # fmt: skip
+    return float(log["time"][ok[0]]) if len(ok) else None
+
+
 def goal_occupied(log: dict[str, np.ndarray], goal: np.ndarray, cfg: RobotConfig,
                   margin: float) -> bool:  # fmt: skip
     """Whether, at the run's last step, a sphere's surface lies within `margin` of the arm placed
@@ -201,10 +212,12 @@ def goal_occupied(log: dict[str, np.ndarray], goal: np.ndarray, cfg: RobotConfig
 
 
 def stop_reason(summary: dict[str, Any], log: dict[str, np.ndarray], cfg: RobotConfig,
-                occupied: bool) -> str:  # fmt: skip
+                occupied: bool, arrived: bool = False) -> str:  # fmt: skip
     """Why a run that did not reach the goal stopped short, the first that applies:
     `touched` (a sphere or the table touched a link), `goal_occupied` (`occupied`, the run's
-    `goal_occupied`: the goal could not be held safely at its end), `joint_limit` (a joint
+    `goal_occupied`: the goal could not be held safely at its end), `pushed_off` (`arrived`:
+    the TCP had been at the goal and was not at the end; at the goal the command holds still,
+    so what moved the arm off was the QP keeping it from a sphere), `joint_limit` (a joint
     ended within LIMIT_LOCK of the QP's joint-limit bound: the arm, pushed or steered there,
     cannot follow the command that way), `walled_off` (the QP's obstacle rows held the arm
     back in more than HELD_SHARE of the steps while most re-plans found the goal walled off by
@@ -215,6 +228,8 @@ def stop_reason(summary: dict[str, Any], log: dict[str, np.ndarray], cfg: RobotC
         return "touched"
     if occupied:
         return "goal_occupied"
+    if arrived:
+        return "pushed_off"
     q, bound = log["q"][-1], JointPositionLimit(cfg)  # the QP's joint-limit bounds
     if np.any(q - bound.lo < LIMIT_LOCK) or np.any(bound.hi - q < LIMIT_LOCK):
         return "joint_limit"
@@ -276,6 +291,7 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
     speed, retreat = fastest_near_arm(cfg, log, cfg.qp.influence_distance, sc.safety_margin)
     outpaced = bool(retreat < -RETREAT_TOLERANCE)  # no joint motion keeps every link away
     occupied = goal_occupied(log, goal, cfg, sc.safety_margin)
+    arrived = arrival_time(sc, log, goal)
     c = s["control"]
     reasons = c["qp_fallback_reasons"]
     row.update(
@@ -298,10 +314,12 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         + reasons.get("PROXQP_DUAL_INFEASIBLE", 0),
         goal_reached=s["goal_reached"],
         goal_occupied=occupied,
-        stop_reason="" if s["goal_reached"] else stop_reason(s, log, cfg, occupied),
+        stop_reason="" if s["goal_reached"] else stop_reason(s, log, cfg, occupied,
+                                                             arrived is not None),
         goal_error_m=s["goal_position_error_m"],
         goal_error_deg=s["goal_orientation_error_deg"],
         time_to_goal_s=time_to_goal(sc, log, goal),
+        goal_arrived_s=arrived,
         duration_s=sc.duration,
         safety_margin_m=sc.safety_margin,
         fastest_obstacle_speed_near_arm=speed,

@@ -69,7 +69,8 @@ def test_outputs_are_complete_and_every_scenario_replays(small_campaign):
         for key in ("runs", "guaranteed_runs", "guaranteed_unsafe_runs", "limit_violation_runs",
                     "transient_runs", "parked_runs", "goal_reached_transient",
                     "goal_reached_parked", "goal_free_transient_runs",
-                    "goal_reached_transient_goal_free"):  # fmt: skip
+                    "goal_reached_transient_goal_free", "goal_arrived_transient",
+                    "goal_arrived_parked"):  # fmt: skip
             assert key in summary
         assert summary["runs"] == runs == len(rows)
         assert json.loads((folder / "campaign.json").read_text()) == summary
@@ -84,6 +85,9 @@ def test_outputs_are_complete_and_every_scenario_replays(small_campaign):
                 assert (r["stop_reason"] == "") == r["goal_reached"], r["name"]
                 assert r["stop_reason"] in ("", *STOP_REASONS), r["stop_reason"]
                 assert isinstance(r["goal_occupied"], bool)
+                # a run at the goal at its end arrived there; one pushed off it arrived too
+                if r["goal_reached"] or r["stop_reason"] == "pushed_off":
+                    assert r["goal_arrived_s"] is not None, r["name"]
         free = [r for r in rows if r["outcome"] != "refused" and r["liveness"] == "transient"
                 and not r["goal_occupied"]]  # fmt: skip
         assert summary["goal_free_transient_runs"] == len(free)
@@ -213,8 +217,9 @@ def test_a_sphere_near_the_path_for_half_the_run_parks_on_it():
 
 
 def test_a_run_that_stops_short_says_why(robot_cfg):
-    """Touched first, then a goal a sphere occupied at the end, then a joint locked at its
-    limit, then held (walled off when most re-plans ran through the sphere), else slowed."""
+    """Touched first, then a goal a sphere occupied at the end, then a goal the arm had reached
+    and was pushed off, then a joint locked at its limit, then held (walled off when most
+    re-plans ran through the sphere), else slowed."""
     import numpy as np
 
     from sim.campaign_run import stop_reason
@@ -223,14 +228,15 @@ def test_a_run_that_stops_short_says_why(robot_cfg):
     at_limit = posture.copy()
     at_limit[1] = robot_cfg.position_max[1] - robot_cfg.qp.joint_limit_margin
 
-    def why(q, touched=0, active=0, soft=0, occupied=False):
+    def why(q, touched=0, active=0, soft=0, occupied=False, arrived=False):
         s = {"collisions": touched, "table_contacts": 0,
              "control": {"steps": 100, "qp_obstacle_active_steps": active},
              "planner": {"hard": 10 - soft, "soft_only": soft}}  # fmt: skip
-        return stop_reason(s, {"q": q[None]}, robot_cfg, occupied)
+        return stop_reason(s, {"q": q[None]}, robot_cfg, occupied, arrived)
 
     assert why(posture, touched=1, active=90, occupied=True) == "touched"
-    assert why(at_limit, active=90, occupied=True) == "goal_occupied"
+    assert why(at_limit, active=90, occupied=True, arrived=True) == "goal_occupied"
+    assert why(at_limit, active=90, arrived=True) == "pushed_off"
     assert why(at_limit, active=90) == "joint_limit"
     assert why(posture, active=90, soft=8) == "walled_off"
     assert why(posture, active=90, soft=2) == "held"
