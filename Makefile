@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-# headless rendering for run-controller's video.mp4 (DESIGN.md section 6); without them the run
+# headless rendering for run-controller's video.mp4 (docs/design.md section 6); without them the run
 # says why there is no video and goes on
 GL_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri
 
