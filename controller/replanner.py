@@ -64,8 +64,8 @@ class ReplanSettings:
     moved: float = 0.0001  # m: an obstacle that moved less than this since the last plan has not
     spacing: float = 0.01  # scaled arc length between the samples a path is fitted through
     keep_clear: bool = True  # keep the tracked path while it keeps out of every sphere
-    # m/s: a sphere faster than this is left to the safety filter (None: the timing's
-    # max_linear_velocity, the fastest the command moves; see Replanner.spheres)
+    # m/s: a sphere faster than this is left to the safety filter (None: every sphere is
+    # planned round; see Replanner.spheres for what either choice costs)
     plan_speed: float | None = None
 
 
@@ -174,15 +174,17 @@ class Replanner:
 
     # ---- obstacles ------------------------------------------------------------------------
     def spheres(self, obstacles: ObstacleState) -> list[Sphere]:
-        """The planner's spheres: each obstacle no faster than `plan_speed`, inflated. A faster
-        sphere is left out: it moves further than the command in any time, so by the time the
-        arm reaches a place it now holds it is elsewhere, and a way drawn round it is stale on
-        arrival (each re-plan against a circling sphere turned the command back: it crawled at
-        1-6 cm/s on hairpins and never reached the goal). The QP's barriers hold the arm while
-        such a sphere passes; once it slows below `plan_speed` (a crossing that stops on the
-        path) it is planned round again."""
+        """The planner's spheres: each obstacle, inflated; with `plan_speed` set, only those no
+        faster than it. A sphere faster than the command (its max_linear_velocity) is elsewhere
+        by the time the arm reaches a place it now holds, so a way drawn round it is stale on
+        arrival: each re-plan against a circling sphere turned the command back, and it crawled
+        at 1-6 cm/s on hairpins until the run's time was out. Left out, the QP's barriers hold
+        the arm while it passes, but nothing keeps the arm's way off its sweep: on the same 53
+        campaign runs, leaving out spheres faster than the command doubled the runs below the
+        margin (3 to 6, spheres at 0.84-0.97 m/s) and reached the goal as often, so every sphere
+        is planned round unless a scenario says otherwise."""
         s = self.settings
-        fast = self.limits.max_linear_velocity if s.plan_speed is None else s.plan_speed
+        fast = math.inf if s.plan_speed is None else s.plan_speed
         out = []
         for c, v, r in zip(obstacles.position.tolist(), obstacles.velocity.tolist(),
                            obstacles.radius.tolist(), strict=True):  # fmt: skip

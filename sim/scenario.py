@@ -85,8 +85,8 @@ class GeodesicPath(StrictModel):
     clearance: Annotated[float, Field(ge=0, le=0.1)] = 0.015
     replan_period: Annotated[float, Field(ge=0.001, le=1.0)] = 0.01
     keep_clear: bool = True  # False: re-plan whenever an obstacle moved
-    # m/s: spheres faster than this are left to the safety filter, not planned round (None: the
-    # robot's max_linear_velocity; controller.replanner.Replanner.spheres says why)
+    # m/s: spheres faster than this are left to the safety filter, not planned round (None:
+    # every sphere is planned round; controller.replanner.Replanner.spheres weighs the two)
     plan_speed: Annotated[float, Field(gt=0)] | None = None
     obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
     # steps of the geodesic's refinement (planner.curve_refine) in the scenario's plans and

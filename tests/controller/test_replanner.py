@@ -193,12 +193,13 @@ def test_a_keep_out_holding_the_start_is_shrunk_and_the_path_still_goes_round(gr
     assert d_new >= shrunk.radius and d_new > d_free + 0.02
 
 
-def test_a_sphere_faster_than_the_command_is_left_to_the_safety_filter(grasp):
-    """A sphere on the path ahead moving faster than the command's top speed is not planned
-    round (the path is kept: by the time the arm gets there the sphere is elsewhere); the same
-    sphere at the command's top speed or slower is, and `plan_speed` moves the line."""
+def test_a_sphere_faster_than_plan_speed_is_left_to_the_safety_filter(grasp):
+    """With `plan_speed` at the command's top speed, a sphere on the path ahead moving faster
+    is not planned round (the path is kept); the same sphere at that speed or slower is; by
+    default every sphere is."""
     planner, start, goal, limits = grasp
-    rp = Replanner(planner, goal, limits)
+    top = limits.max_linear_velocity
+    rp = Replanner(planner, goal, limits, ReplanSettings(plan_speed=top))
     old = rp.first_path(start, ObstacleState.empty())
     s_now = 0.2 * old.length
     ahead = pose(old, 0.6 * old.length)[:3]
@@ -208,11 +209,10 @@ def test_a_sphere_faster_than_the_command_is_left_to_the_safety_filter(grasp):
         obs.velocity[0] = [0.0, speed, 0.0]
         return obs
 
-    top = limits.max_linear_velocity
     assert [len(rp.spheres(moving(v))) for v in (0.0, top, 1.01 * top, 4 * top)] == [1, 1, 0, 0]
     assert rp.replan(s_now, 0.1, moving(2.0 * top)) is None and rp.path is old
     assert rp.stats.kept == 1
     new = rp.replan(s_now, 0.1, moving(0.5 * top))
     assert new is not None and rp.path is new
-    wide = Replanner(planner, goal, limits, ReplanSettings(plan_speed=4.0 * top))
-    assert len(wide.spheres(moving(2.0 * top))) == 1
+    every = Replanner(planner, goal, limits)
+    assert len(every.spheres(moving(100.0 * top))) == 1
