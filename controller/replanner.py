@@ -179,10 +179,9 @@ class Replanner:
         by the time the arm reaches a place it now holds, so a way drawn round it is stale on
         arrival: each re-plan against a circling sphere turned the command back, and it crawled
         at 1-6 cm/s on hairpins until the run's time was out. Left out, the QP's barriers hold
-        the arm while it passes, but nothing keeps the arm's way off its sweep: on the same 53
-        campaign runs, leaving out spheres faster than the command doubled the runs below the
-        margin (3 to 6, spheres at 0.84-0.97 m/s) and reached the goal as often, so every sphere
-        is planned round unless a scenario says otherwise."""
+        the arm while it passes, but nothing keeps the arm's way off its sweep: a held-out
+        campaign reached a few more goals that way and left a few more runs below the margin
+        (docs/benchmarks.md), so every sphere is planned round unless a scenario says otherwise."""
         s = self.settings
         fast = math.inf if s.plan_speed is None else s.plan_speed
         out = []
