@@ -162,11 +162,16 @@ def fastest_near_arm(cfg: RobotConfig, log: dict[str, np.ndarray], influence: fl
     return fastest, retreat
 
 
-def time_to_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> float | None:
-    """The first time after which the TCP stays within the goal tolerances, or None."""
+def at_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> np.ndarray:
+    """(steps,) whether the TCP was within the goal tolerances at each logged step."""
     err = np.linalg.norm(log["tcp_pose"][:, :3] - goal[:3], axis=1)
     deg = np.degrees(quat_angle(log["tcp_pose"][:, 3:], goal[3:]))
-    ok = (err <= sc.goal_position_tolerance) & (deg <= sc.goal_orientation_tolerance_deg)
+    return (err <= sc.goal_position_tolerance) & (deg <= sc.goal_orientation_tolerance_deg)
+
+
+def time_to_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> float | None:
+    """The first time after which the TCP stays within the goal tolerances, or None."""
+    ok = at_goal(sc, log, goal)
     if not ok[-1]:
         return None
     bad = np.flatnonzero(~ok)
@@ -177,10 +182,7 @@ def time_to_goal(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> 
 def arrival_time(sc: Scenario, log: dict[str, np.ndarray], goal: np.ndarray) -> float | None:
     """The first time the TCP came within the goal tolerances (whether it stayed or not), or
     None if it never did."""
-    err = np.linalg.norm(log["tcp_pose"][:, :3] - goal[:3], axis=1)
-    deg = np.degrees(quat_angle(log["tcp_pose"][:, 3:], goal[3:]))
-    ok = np.flatnonzero((err <= sc.goal_position_tolerance)
-                        & (deg <= sc.goal_orientation_tolerance_deg))  # fmt: skip
+    ok = np.flatnonzero(at_goal(sc, log, goal))
     return float(log["time"][ok[0]]) if len(ok) else None
 
 
