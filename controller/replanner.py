@@ -64,6 +64,10 @@ class ReplanSettings:
     moved: float = 0.0001  # m: an obstacle that moved less than this since the last plan has not
     spacing: float = 0.01  # scaled arc length between the samples a path is fitted through
     keep_clear: bool = True  # keep the tracked path while it keeps out of every sphere
+    # a moving sphere's keep-out holds only as far ahead as the arm gets before the sphere has
+    # moved by its planner radius (Replanner.planned), and only until it has (a path bent round
+    # it is re-planned then: Replanner.shape_is_stale); False: wherever and whenever it is
+    horizon: bool = True
     # m/s: a sphere faster than this is left to the safety filter (None: every sphere is
     # planned round; see Replanner.spheres for what either choice costs)
     plan_speed: float | None = None
@@ -171,25 +175,60 @@ class Replanner:
         self.path: PosePath | None = None  # the last path handed out
         self.geodesic: Geodesic | None = None  # and the geodesic it ends with
         self._planned_at: np.ndarray | None = None  # obstacle centres of the last plan
+        # the obstacles the last plan went round: index -> (centre then, planner radius)
+        self._shaped_by: dict[int, tuple[tuple[float, ...], float]] = {}
 
     # ---- obstacles ------------------------------------------------------------------------
     def spheres(self, obstacles: ObstacleState) -> list[Sphere]:
         """The planner's spheres: each obstacle, inflated; with `plan_speed` set, only those no
-        faster than it. A sphere faster than the command (its max_linear_velocity) is elsewhere
-        by the time the arm reaches a place it now holds, so a way drawn round it is stale on
-        arrival: each re-plan against a circling sphere turned the command back, and it crawled
-        at 1-6 cm/s on hairpins until the run's time was out. Left out, the QP's barriers hold
-        the arm while it passes, but nothing keeps the arm's way off its sweep: a held-out
-        campaign reached a few more goals that way and left a few more runs below the margin
-        (docs/benchmarks.md), so every sphere is planned round unless a scenario says otherwise."""
+        faster than it (a blunter cut than `horizon`, off by default: a held-out campaign
+        reached a few more goals that way and left a few more runs below the margin,
+        docs/benchmarks.md)."""
+        return [sp for _, sp, _ in self.planned(obstacles)]
+
+    def planned(self, obstacles: ObstacleState) -> list[tuple[int, Sphere, float]]:
+        """(obstacle index, planner sphere, horizon) of each of `spheres`. The horizon is how
+        far ahead of the arm (m of path) the sphere's present place still says where it will
+        be: R V / v, the way the command covers at its top speed V while the sphere, at its
+        speed v, moves by its planner radius R (infinite at rest or with `horizon` off).
+        Beyond that the sphere's keep-out is stale by the time the arm gets there: re-planned
+        round a sphere circling near the goal, the command turned back with every lap; the
+        safety filter, not the plan, keeps the arm from a sphere that does come back into its
+        way, and the plan takes it in once it is near."""
         s = self.settings
         fast = math.inf if s.plan_speed is None else s.plan_speed
+        top = self.limits.max_linear_velocity
         out = []
-        for c, v, r in zip(obstacles.position.tolist(), obstacles.velocity.tolist(),
-                           obstacles.radius.tolist(), strict=True):  # fmt: skip
-            if math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) <= fast:
-                out.append(Sphere((c[0], c[1], c[2]), r + s.inflate, s.eta))
+        for k, (c, v, r) in enumerate(zip(obstacles.position.tolist(),
+                                          obstacles.velocity.tolist(),
+                                          obstacles.radius.tolist(), strict=True)):  # fmt: skip
+            speed = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            if speed > fast:
+                continue
+            radius = r + s.inflate
+            reach = math.inf if not s.horizon or speed == 0.0 else radius * top / speed
+            out.append((k, Sphere((c[0], c[1], c[2]), radius, s.eta), reach))
         return out
+
+    def near_spheres(self, at: np.ndarray, obstacles: ObstacleState) -> dict[int, Sphere]:
+        """The planner spheres a plan from position `at` goes round, by obstacle index: those
+        whose keep-out the arm can reach within their horizon (`planned`)."""
+        return {k: sp for k, sp, reach in self.planned(obstacles)
+                if math.dist(at, sp.centre) - sp.radius <= reach}  # fmt: skip
+
+    def shape_is_stale(self, obstacles: ObstacleState) -> bool:
+        """Whether an obstacle the path being tracked was planned round has since moved by its
+        planner radius: the keep-out the path bends round no longer holds it, and the detour,
+        still clear of where the sphere is now, is no longer needed (kept while clear, a detour
+        round a circling sphere 0.65 m long for a 0.19 m way left the arm crawling round it
+        until the run's time was out)."""
+        if not self.settings.horizon:
+            return False
+        now = obstacles.position.tolist()
+        for k, (then, radius) in self._shaped_by.items():
+            if k >= len(now) or math.dist(now[k], then) > radius:
+                return True
+        return False
 
     def obstacles_moved(self, obstacles: ObstacleState) -> bool:
         """Whether any obstacle centre moved by more than `moved` since the last plan. In plain
@@ -218,7 +257,9 @@ class Replanner:
         the keep-out walls the goal off; None (counted) when neither finds one. `half`: search
         that half-plane's graph first (GeodesicPlanner.plan)."""
         st, s = self.stats, self.settings
-        spheres = leaving_ends(self.spheres(obstacles), [start[:3], self.goal[:3]],
+        near = self.near_spheres(start[:3], obstacles)
+        self._shaped_by = {k: (sp.centre, sp.radius) for k, sp in near.items()}
+        spheres = leaving_ends(list(near.values()), [start[:3], self.goal[:3]],
                                CUT_FACTOR * s.clearance)  # fmt: skip
         self.remember(obstacles)
         for hard in (True, False) if spheres else (False,):
@@ -253,7 +294,7 @@ class Replanner:
         if path is None or path.length - s < st.finish:
             return None
         t0 = time.perf_counter()
-        if st.keep_clear and self.clear_ahead(s, obstacles):
+        if st.keep_clear and not self.shape_is_stale(obstacles) and self.clear_ahead(s, obstacles):
             self.remember(obstacles)
             self.stats.kept += 1
             return None
@@ -285,18 +326,20 @@ class Replanner:
 
     def clear_ahead(self, s: float, obstacles: ObstacleState) -> bool:
         """Whether the path being tracked keeps out of every planner sphere, with the hard
-        keep-out's clearance, from arc length `s` to its end (sampled every `spacing`). Such a
+        keep-out's clearance, from arc length `s` to its end (sampled every `spacing`; a moving
+        sphere only within its horizon of `s`, `planned`). Such a
         path is kept: a re-plan would find much the same way, and every re-plan bends the
         command a little (re-planned every 10 ms while a sphere anywhere moved, the command
         crawled at 1-3 cm/s in front of a sphere 30 cm away)."""
         path, st = self.path, self.settings
-        spheres = self.spheres(obstacles)
         if path is None:
             return False
         n = min(MAX_CHECKS, max(2, math.ceil((path.length - s) / st.spacing) + 1))
-        ahead = path.poses(np.linspace(s, path.length, n))[:, :3]
-        for sp in spheres:
-            gap = np.linalg.norm(ahead - np.asarray(sp.centre), axis=1) - sp.radius
+        arc = np.linspace(s, path.length, n)
+        ahead = path.poses(arc)[:, :3]
+        for _, sp, reach in self.planned(obstacles):
+            within = arc - s <= reach
+            gap = np.linalg.norm(ahead[within] - np.asarray(sp.centre), axis=1) - sp.radius
             if float(gap.min()) < st.clearance:
                 return False
         return True

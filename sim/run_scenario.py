@@ -98,7 +98,8 @@ def plan_motion(
         return Motion(q0, path, sp.goal)
     g = sc.path
     settings = ReplanSettings(eta=g.eta, inflate=g.inflate, clearance=g.clearance,
-                              keep_clear=g.keep_clear, plan_speed=g.plan_speed)  # fmt: skip
+                              keep_clear=g.keep_clear, plan_speed=g.plan_speed,
+                              horizon=g.horizon)  # fmt: skip
     replanner = Replanner(sp.planner, sp.goal, cfg.timing, settings)
     path = replanner.first_path(start_pose, obstacles)
     steps = max(1, round(g.replan_period / cfg.control_period))

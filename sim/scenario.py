@@ -88,6 +88,9 @@ class GeodesicPath(StrictModel):
     # m/s: spheres faster than this are left to the safety filter, not planned round (None:
     # every sphere is planned round; controller.replanner.Replanner.spheres weighs the two)
     plan_speed: Annotated[float, Field(gt=0)] | None = None
+    # a moving sphere's keep-out holds only as far ahead as the arm gets before the sphere has
+    # moved by its planner radius, and only until it has (controller.replanner.ReplanSettings)
+    horizon: bool = True
     obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
     # steps of the geodesic's refinement (planner.curve_refine) in the scenario's plans and
     # re-plans; 0: none, as by default: 10 steps doubled a pour re-plan (bench/planner.py)

@@ -126,6 +126,64 @@ def test_a_path_clear_of_every_sphere_is_kept_and_one_a_sphere_blocks_is_replann
     assert new is not None and rp.path is new and rp.stats.kept == 1
 
 
+def moving(centre, velocity, radius=0.04) -> ObstacleState:
+    obs = obstacle(centre, radius)
+    obs.velocity[0] = velocity
+    return obs
+
+
+def test_a_moving_sphere_far_ahead_is_planned_round_only_within_its_horizon(grasp):
+    """A sphere on the path ahead that moves its planner radius R before the command, at top
+    speed V, gets to it (horizon R V / v shorter than the way there) neither makes the tracked
+    path be re-planned nor enters a plan; the same sphere slow enough to be still there when
+    the arm arrives does both; with `horizon` off, so does the fast one."""
+    planner, start, goal, limits = grasp
+    st = ReplanSettings()
+    rp = Replanner(planner, goal, limits, st)
+    old = rp.first_path(start, ObstacleState.empty())
+    s_now = 0.05 * old.length
+    here, ahead = pose(old, s_now)[:3], pose(old, 0.8 * old.length)[:3]
+    radius = 0.04 + st.inflate
+    gap = np.linalg.norm(ahead - here) - radius
+    assert gap > 0.05  # the way there is long enough to tell the two speeds apart
+    top = limits.max_linear_velocity
+    fast = moving(ahead, [0.0, 4.0 * radius * top / gap, 0.0])  # horizon: a quarter of the gap
+    slow = moving(ahead, [0.0, 0.25 * radius * top / gap, 0.0])  # four times the gap
+    [(_, _, reach)] = rp.planned(fast)
+    assert reach == pytest.approx(0.25 * gap)
+    assert rp.near_spheres(here, fast) == {} and len(rp.near_spheres(here, slow)) == 1
+    assert rp.replan(s_now, 0.1, fast) is None and rp.path is old and rp.stats.kept == 1
+    assert not rp.clear_ahead(s_now, slow)
+    assert rp.replan(s_now, 0.1, slow) is not None and rp.path is not old
+    always = Replanner(planner, goal, limits, ReplanSettings(horizon=False))
+    always.first_path(start, ObstacleState.empty())
+    assert not always.clear_ahead(s_now, fast) and len(always.near_spheres(here, fast)) == 1
+
+
+def test_a_detour_is_replanned_once_its_sphere_has_moved_off(grasp):
+    """A path bent round a slowly moving sphere is kept while the sphere stays near where it was
+    planned round, and re-planned (not kept, though still clear) once it has moved by its planner
+    radius: the way no longer needs the bend. With `horizon` off the detour is kept."""
+    planner, start, goal, limits = grasp
+    free = Replanner(planner, goal, limits).first_path(start, ObstacleState.empty())
+    centre = pose(free, 0.3 * free.length)[:3]
+    away = centre + [0.0, 0.0, 0.5]  # far above the way: it blocks nothing there
+    for horizon in (True, False):
+        rp = Replanner(planner, goal, limits, ReplanSettings(horizon=horizon))
+        bent = rp.first_path(start, moving(centre, [0.0, 0.0, 0.01]))
+        assert bent.length > free.length + 0.01  # it goes round the sphere
+        radius = 0.04 + rp.settings.inflate
+        assert not rp.shape_is_stale(moving(centre + [0.0, 0.0, 0.5 * radius], [0, 0, 0.01]))
+        gone = moving(away, [0.0, 0.0, 0.01])
+        assert rp.clear_ahead(0.0, gone) and rp.shape_is_stale(gone) == horizon
+        new = rp.replan(0.05 * bent.length, 0.1, gone)
+        if horizon:
+            assert new is not None and rp.stats.kept == 0
+            assert new.length < bent.length - 0.01  # the bend is gone
+        else:
+            assert new is None and rp.path is bent and rp.stats.kept == 1
+
+
 def test_no_replan_near_the_goal_or_for_still_obstacles(grasp):
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits)
