@@ -181,9 +181,8 @@ class Replanner:
     # ---- obstacles ------------------------------------------------------------------------
     def spheres(self, obstacles: ObstacleState) -> list[Sphere]:
         """The planner's spheres: each obstacle, inflated; with `plan_speed` set, only those no
-        faster than it (a blunter cut than `horizon`, off by default: a held-out campaign
-        reached a few more goals that way and left a few more runs below the margin,
-        docs/benchmarks.md)."""
+        faster than it (a blunter cut than `horizon`, off by default: docs/safety.md weighs
+        it)."""
         return [sp for _, sp, _ in self.planned(obstacles)]
 
     def planned(self, obstacles: ObstacleState) -> list[tuple[int, Sphere, float]]:
@@ -219,9 +218,9 @@ class Replanner:
     def shape_is_stale(self, obstacles: ObstacleState) -> bool:
         """Whether an obstacle the path being tracked was planned round has since moved by its
         planner radius: the keep-out the path bends round no longer holds it, and the detour,
-        still clear of where the sphere is now, is no longer needed (kept while clear, a detour
-        round a circling sphere 0.65 m long for a 0.19 m way left the arm crawling round it
-        until the run's time was out)."""
+        still clear of where the sphere is now, is no longer needed (kept while clear, a long
+        detour round a sphere circling near the goal left the arm crawling round it until the
+        run's time was out: docs/safety.md)."""
         if not self.settings.horizon:
             return False
         now = obstacles.position.tolist()
