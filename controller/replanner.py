@@ -69,7 +69,7 @@ class ReplanSettings:
     # it is re-planned then: Replanner.shape_is_stale); False: wherever and whenever it is
     horizon: bool = True
     # m/s: a sphere faster than this is left to the safety filter (None: every sphere is
-    # planned round; see Replanner.spheres for what either choice costs)
+    # planned round; docs/safety.md, "Reaching the goal", weighs the two)
     plan_speed: float | None = None
 
 

@@ -86,7 +86,7 @@ class GeodesicPath(StrictModel):
     replan_period: Annotated[float, Field(ge=0.001, le=1.0)] = 0.01
     keep_clear: bool = True  # False: re-plan whenever an obstacle moved
     # m/s: spheres faster than this are left to the safety filter, not planned round (None:
-    # every sphere is planned round; controller.replanner.Replanner.spheres weighs the two)
+    # every sphere is planned round; docs/safety.md, "Reaching the goal", weighs the two)
     plan_speed: Annotated[float, Field(gt=0)] | None = None
     # a moving sphere's keep-out holds only as far ahead as the arm gets before the sphere has
     # moved by its planner radius, and only until it has (controller.replanner.ReplanSettings)
