@@ -35,7 +35,7 @@ COLUMNS = (
     "position_limit_steps", "velocity_limit_steps", "torque_limit_steps",
     "limit_steps_after_contact", "qp_fallbacks",
     "qp_relaxed", "qp_braked", "qp_max_iter", "qp_infeasible", "goal_reached", "goal_occupied",
-    "stop_reason", "goal_error_m",
+    "stop_reason", "held_at", "goal_error_m",
     "goal_error_deg", "time_to_goal_s", "goal_arrived_s", "duration_s", "safety_margin_m",
     "fastest_obstacle_speed_near_arm", "outpaces_arm", "retreat_speed_min", "step_us_max", "reason",
 )  # fmt: skip
@@ -203,6 +203,10 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
         # why the runs that did not reach the goal stopped short (campaign_run.stop_reason)
         "stopped_transient": reasons(transient),
         "stopped_parked": reasons(parked),
+        # of the transient runs that stopped short, the link a sphere held at the end
+        # (campaign_run.held_at; "none": no sphere within the margin + 1 cm of a link)
+        "held_at_transient": dict(sorted(Counter(
+            r.get("held_at") or "none" for r in transient if not r["goal_reached"]).items())),
         # of the transient runs, those whose goal no sphere occupied at the end
         # (campaign_run.goal_occupied), and the share of them that reached it
         "goal_free_transient_runs": len(free),

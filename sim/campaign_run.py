@@ -8,7 +8,8 @@ safety margin + 5 cm of the obstacle-free geodesic, the demonstrated way from th
 goal, or is that near it for at least half of the run) or `transient` (every other run: each
 sphere near the path for less than half of it). A run that stopped short says why
 (`stop_reason`), and every run whether its goal was occupied at the end (`goal_occupied`: a
-sphere within the margin of the arm placed at the goal at its end).
+sphere within the margin of the arm placed at the goal at its end), and which link, if any, a
+sphere held at the end (`held_at`).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ RETREAT_NEAR = 0.02  # m beyond the margin: links this near a sphere must all re
 RETREAT_TOLERANCE = 0.005  # m/s: a retreat speed below minus this, the sphere outpaces the arm
 HELD_SHARE = 0.5  # a run whose QP obstacle rows bound in more of its steps was held by spheres
 LIMIT_LOCK = 0.02  # rad: a joint this near the QP's joint-limit bound at the end is locked there
+HELD_AT_SLACK = 0.01  # m beyond the margin: a sphere this near a link at the end holds it there
 STOP_REASONS = ("touched", "goal_occupied", "pushed_off", "joint_limit", "walled_off", "held",
                 "slowed")
 
@@ -213,6 +215,23 @@ def goal_occupied(log: dict[str, np.ndarray], goal: np.ndarray, cfg: RobotConfig
     return True
 
 
+def held_at(log: dict[str, np.ndarray], cfg: RobotConfig, margin: float) -> str:
+    """The capsule (its label: the link, or the capsule's name) that a sphere lies within
+    `margin` + HELD_AT_SLACK of at the run's last step, the nearest such pair's; "" if none.
+    Of the runs that stopped short with the QP's obstacle rows bound, it tells a hand held
+    beside a sphere the TCP's keep-out goes past from a forearm or an elbow held by one."""
+    pos, radius = log["obstacle_position"], log["obstacle_radius"]
+    if pos.shape[1] == 0:
+        return ""
+    panda = build_panda_model(cfg)
+    dyn, ld = RobotDynamics(panda), LinkDistances(panda, cfg.capsules)
+    dyn.update(log["q"][-1], np.zeros(log["q"].shape[1]))
+    ld.place(dyn)
+    gaps = np.array([sphere_pairs(ld, c, float(radius[k]))[0] for k, c in enumerate(pos[-1])])
+    k, j = np.unravel_index(int(np.argmin(gaps)), gaps.shape)
+    return cfg.capsules[j].label if gaps[k, j] < margin + HELD_AT_SLACK else ""
+
+
 def stop_reason(summary: dict[str, Any], log: dict[str, np.ndarray], cfg: RobotConfig,
                 occupied: bool, arrived: bool = False) -> str:  # fmt: skip
     """Why a run that did not reach the goal stopped short, the first that applies:
@@ -318,6 +337,7 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         goal_occupied=occupied,
         stop_reason="" if s["goal_reached"] else stop_reason(s, log, cfg, occupied,
                                                              arrived is not None),
+        held_at=held_at(log, cfg, sc.safety_margin),
         goal_error_m=s["goal_position_error_m"],
         goal_error_deg=s["goal_orientation_error_deg"],
         time_to_goal_s=time_to_goal(sc, log, goal),

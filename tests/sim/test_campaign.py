@@ -243,6 +243,44 @@ def test_a_run_that_stops_short_says_why(robot_cfg):
     assert why(posture, active=30, soft=8) == "slowed"
 
 
+def test_held_at_names_the_link_a_sphere_holds_at_the_end(robot_cfg):
+    """A sphere just beyond the margin of the hand at the last step holds the hand; the same
+    sphere a centimetre and more farther out, or no sphere, holds nothing."""
+    import numpy as np
+
+    from controller.dynamics import RobotDynamics
+    from controller.link_distances import LinkDistances
+    from controller.robot_model import build_panda_model
+    from sim.campaign_run import HELD_AT_SLACK, held_at
+
+    posture = np.array(robot_cfg.impedance.posture)
+    panda = build_panda_model(robot_cfg)
+    dyn, ld = RobotDynamics(panda), LinkDistances(panda, robot_cfg.capsules)
+    dyn.update(posture, np.zeros(7))
+    ld.place(dyn)
+    hand = ld.labels.index("panda_hand")
+    mid = 0.5 * (ld.a_world[hand] + ld.b_world[hand])
+    axis = ld.b_world[hand] - ld.a_world[hand]
+    out = np.cross(axis, [0.0, 0.0, 1.0])  # level, square to the hand (which hangs down),
+    out /= np.linalg.norm(out)  # on the side away from the forearm
+    forearm = ld.labels.index("panda_link5")
+    if np.dot(out, mid - 0.5 * (ld.a_world[forearm] + ld.b_world[forearm])) < 0:
+        out = -out
+    margin, r = 0.03, 0.04
+
+    def log(gap):
+        centre = mid + out * (ld.radius[hand] + r + gap)
+        return {"q": np.vstack([np.zeros(7), posture]),
+                "obstacle_position": np.stack([[mid + 1.0], [centre]]),
+                "obstacle_radius": np.array([r])}  # fmt: skip
+
+    assert held_at(log(margin + 0.5 * HELD_AT_SLACK), robot_cfg, margin) == "panda_hand"
+    assert held_at(log(margin + 2.0 * HELD_AT_SLACK), robot_cfg, margin) == ""
+    empty = {"q": posture[None], "obstacle_position": np.zeros((1, 0, 3)),
+             "obstacle_radius": np.zeros(0)}  # fmt: skip
+    assert held_at(empty, robot_cfg, margin) == ""
+
+
 def test_a_goal_is_occupied_when_a_sphere_nears_the_arm_there_at_the_end(robot_cfg):
     """A sphere within the margin of the elbow at the goal at the run's end occupies it; one
     outside the margin, or gone before the end (the arm may arrive after it left), does not;
