@@ -288,12 +288,15 @@ class Replanner:
 
     def replan(self, s: float, s_dot: float, obstacles: ObstacleState) -> PosePath | None:
         """A new path joined onto the current one ahead of the command at arc length `s` (speed
-        `s_dot`), or None: no path yet, too close to the goal, or no plan found."""
+        `s_dot`), or None: no path yet, too close to the goal, no plan found, or the tracked
+        path kept (clear and not stale; or stale, still clear, and the re-plan no shorter)."""
         path, st = self.path, self.settings
         if path is None or path.length - s < st.finish:
             return None
         t0 = time.perf_counter()
-        if st.keep_clear and not self.shape_is_stale(obstacles) and self.clear_ahead(s, obstacles):
+        stale = self.shape_is_stale(obstacles)
+        clear = st.keep_clear and self.clear_ahead(s, obstacles)
+        if clear and not stale:
             self.remember(obstacles)
             self.stats.kept += 1
             return None
@@ -307,6 +310,13 @@ class Replanner:
         half = self.geodesic.half if self.geodesic is not None else None
         geo = self._plan(shared[-1], obstacles, half)
         if geo is None:
+            return None
+        if clear and float(geo.arc_length[-1]) >= self.way_left(join):
+            # stale but clear, and the re-plan is no shorter: the detour is kept, and is now
+            # bent round the spheres where this plan found them (_plan took them); replaced
+            # by every way the forced re-plans found, the command wavered round spheres that
+            # wander or circle about the path (docs/safety.md, "Reaching the goal")
+            self.stats.kept += 1
             return None
         p, q = blend_ends(geo, None, self.goal, st.blend)
         # the cross-fade ends within the first half of the geodesic, so the path still ends at
@@ -322,6 +332,15 @@ class Replanner:
         if new is not None:
             self._record(t0)
         return new
+
+    def way_left(self, s: float) -> float:
+        """The TCP's way (m) along the tracked path from arc length `s` to its end."""
+        path = self.path
+        if path is None:
+            return 0.0
+        n = min(MAX_CHECKS, max(2, math.ceil((path.length - s) / self.settings.spacing) + 1))
+        p = path.poses(np.linspace(s, path.length, n))[:, :3]
+        return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
 
     def clear_ahead(self, s: float, obstacles: ObstacleState) -> bool:
         """Whether the path being tracked keeps out of every planner sphere, with the hard

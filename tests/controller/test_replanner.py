@@ -184,6 +184,35 @@ def test_a_detour_is_replanned_once_its_sphere_has_moved_off(grasp):
             assert new is None and rp.path is bent and rp.stats.kept == 1
 
 
+def test_a_stale_detour_is_kept_when_the_replan_finds_no_shorter_way(grasp):
+    """A path planned round a slow sphere that has since moved off (stale) but is still clear
+    is re-planned, and replaced only by a shorter way: here a still sphere has come beside the
+    path, clear of it by more than the keep-out's clearance but inside the graph's cut, so the
+    re-plan bends out round it and is longer; the tracked path is kept and the sphere that moved
+    is taken where it is now."""
+    planner, start, goal, limits = grasp
+    rp = Replanner(planner, goal, limits)
+    radius, clearance = 0.04 + rp.settings.inflate, rp.settings.clearance
+    far = np.asarray(start[:3]) + [0.0, 0.0, 0.45]  # above the start: near, but in no way
+
+    def state(centres, velocities) -> ObstacleState:
+        z = np.zeros((len(centres), 3))
+        return ObstacleState(np.array(centres, dtype=float), np.array(velocities, dtype=float),
+                             z, np.full(len(centres), 0.04))  # fmt: skip
+
+    path = rp.first_path(start, state([far], [[0.0, 0.0, 0.01]]))
+    assert list(rp._shaped_by) == [0]
+    a, b = pose(path, 0.45 * path.length)[:3], pose(path, 0.55 * path.length)[:3]
+    side = np.cross(b - a, [0.0, 0.0, 1.0])
+    side *= -1.0 / np.linalg.norm(side)
+    beside = pose(path, 0.5 * path.length)[:3] + side * (radius + 1.25 * clearance)
+    now = state([far + [0.0, 0.0, 1.5 * radius], beside], [[0.0, 0.0, 0.01], [0.0, 0.0, 0.0]])
+    s_now = 0.05 * path.length
+    assert rp.shape_is_stale(now) and rp.clear_ahead(s_now, now)
+    assert rp.replan(s_now, 0.1, now) is None and rp.path is path and rp.stats.kept == 1
+    assert not rp.shape_is_stale(now)  # the moved sphere is now taken where it is
+
+
 def test_no_replan_near_the_goal_or_for_still_obstacles(grasp):
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits)
