@@ -333,13 +333,18 @@ class Replanner:
             self._record(t0)
         return new
 
+    def _ahead(self, path: PosePath, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(arc lengths, TCP positions) of `path` from arc length `s` to its end, sampled every
+        `spacing` (MAX_CHECKS samples at most)."""
+        n = min(MAX_CHECKS, max(2, math.ceil((path.length - s) / self.settings.spacing) + 1))
+        arc = np.linspace(s, path.length, n)
+        return arc, path.poses(arc)[:, :3]
+
     def way_left(self, s: float) -> float:
         """The TCP's way (m) along the tracked path from arc length `s` to its end."""
-        path = self.path
-        if path is None:
+        if self.path is None:
             return 0.0
-        n = min(MAX_CHECKS, max(2, math.ceil((path.length - s) / self.settings.spacing) + 1))
-        p = path.poses(np.linspace(s, path.length, n))[:, :3]
+        _, p = self._ahead(self.path, s)
         return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
 
     def clear_ahead(self, s: float, obstacles: ObstacleState) -> bool:
@@ -352,9 +357,7 @@ class Replanner:
         path, st = self.path, self.settings
         if path is None:
             return False
-        n = min(MAX_CHECKS, max(2, math.ceil((path.length - s) / st.spacing) + 1))
-        arc = np.linspace(s, path.length, n)
-        ahead = path.poses(arc)[:, :3]
+        arc, ahead = self._ahead(path, s)
         for _, sp, reach in self.planned(obstacles):
             within = arc - s <= reach
             gap = np.linalg.norm(ahead[within] - np.asarray(sp.centre), axis=1) - sp.radius
