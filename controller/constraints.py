@@ -1,8 +1,11 @@
-"""Safety-QP constraints on the joint acceleration ddq, each a small object returning its rows.
+"""Safety-QP constraints on the joint acceleration ddq, each a small object giving its rows.
 
 Every constraint gives `rows(ctx) -> (G, lower, upper)` meaning lower <= G ddq <= upper for the
 current state, in the spirit of mink's `Limit` classes. G = None means the identity: those rows
-become ProxSuite's box constraints on ddq.
+become ProxSuite's box constraints on ddq. The control step does not allocate them: a
+`BoxConstraint` intersects its bounds into the QP's box (`fill(ctx, l_box, u_box)`), a
+`RowConstraint` writes its rows into the QP's own arrays (`fill(ctx, C, lower, upper, r)`), each
+with one compiled kernel; `rows` is the same fill into fresh arrays.
 """
 
 from __future__ import annotations
@@ -14,12 +17,13 @@ import numpy as np
 from controller.dynamics import RobotDynamics
 from controller.interface import ObstacleState
 from controller.kernels import (
-    distance_rows,
-    limit_barrier_bounds,
+    distance_rows_into,
+    limit_barrier_into,
     table_distances,
-    table_rows,
+    table_rows_into,
+    torque_rows_into,
     torque_window,
-    velocity_barrier_bounds,
+    velocity_barrier_into,
 )
 from controller.link_distances import DistancePairs, LinkDistances
 from controller.robot_config import QPConfig, RobotConfig
@@ -40,7 +44,40 @@ class StepContext:
     safety_margin: float
 
 
-class TorqueLimit:
+class BoxConstraint:
+    """Bounds on ddq itself: `fill` intersects them into the QP's box."""
+
+    def fill(self, ctx: StepContext, l_box: np.ndarray, u_box: np.ndarray) -> None:
+        raise NotImplementedError
+
+    def rows(self, ctx: StepContext) -> Rows:
+        nv = ctx.dyn.model.nv
+        lower, upper = np.full(nv, -INF), np.full(nv, INF)
+        self.fill(ctx, lower, upper)
+        return None, lower, upper
+
+
+class RowConstraint:
+    """General rows lower <= G ddq <= upper: `fill` writes them from row r on."""
+
+    def count(self, ctx: StepContext) -> int:
+        """How many rows `fill` writes in this state."""
+        raise NotImplementedError
+
+    def fill(self, ctx: StepContext, C: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+             r: int) -> int:  # fmt: skip
+        """Write the rows into C[r:], lower[r:], upper[r:]; how many, or -1 (nothing written)
+        if they do not fit."""
+        raise NotImplementedError
+
+    def rows(self, ctx: StepContext) -> Rows:
+        m = self.count(ctx)
+        G, lower, upper = np.zeros((m, ctx.dyn.model.nv)), np.zeros(m), np.zeros(m)
+        self.fill(ctx, G, lower, upper, 0)
+        return G, lower, upper
+
+
+class TorqueLimit(RowConstraint):
     """|tau| <= tau_max and |tau - tau_prev| <= rate * dt, with tau = M ddq + C dq + g."""
 
     def __init__(self, cfg: RobotConfig) -> None:
@@ -51,12 +88,17 @@ class TorqueLimit:
         """Torque window reachable this step."""
         return torque_window(self.tau_max, self.step, tau_prev)
 
-    def rows(self, ctx: StepContext) -> Rows:
-        lo, hi = self.bounds(ctx.tau_prev)
-        return ctx.dyn.M, lo - ctx.dyn.nle, hi - ctx.dyn.nle
+    def count(self, ctx: StepContext) -> int:
+        return ctx.dyn.model.nv
+
+    def fill(self, ctx: StepContext, C: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+             r: int) -> int:  # fmt: skip
+        dyn = ctx.dyn
+        return torque_rows_into(dyn.M, dyn.nle, self.tau_max, self.step, ctx.tau_prev, C, lower,
+                                upper, r)  # fmt: skip
 
 
-class JointPositionLimit:
+class JointPositionLimit(BoxConstraint):
     """Second-order barrier on each joint limit: h'' + k1 h' + k2 h >= 0, h = q_max - q etc.
 
     It lets a joint approach its (margin-shrunk) limit only as fast as it can still stop there.
@@ -68,14 +110,11 @@ class JointPositionLimit:
         self.hi = np.array(cfg.position_max, dtype=float) - m
         self.k1, self.k2 = float(cfg.qp.joint_limit_k1), float(cfg.qp.joint_limit_k2)
 
-    def rows(self, ctx: StepContext) -> Rows:
-        lower, upper = limit_barrier_bounds(
-            self.lo, self.hi, ctx.dyn.q, ctx.dyn.dq, self.k1, self.k2
-        )
-        return None, lower, upper
+    def fill(self, ctx: StepContext, l_box: np.ndarray, u_box: np.ndarray) -> None:
+        limit_barrier_into(self.lo, self.hi, ctx.dyn.q, ctx.dyn.dq, self.k1, self.k2, l_box, u_box)
 
 
-class JointVelocityLimit:
+class JointVelocityLimit(BoxConstraint):
     """First-order barrier ddq <= gain (dq_max - dq), ddq >= gain (-dq_max - dq), and no more
     acceleration towards a limit than the torque-rate limit can take back before it
     (controller.kernels.velocity_barrier_bounds): with that, the joint box and the torque window
@@ -86,13 +125,11 @@ class JointVelocityLimit:
         self.gain = float(cfg.qp.velocity_gain)
         self.rate = float(cfg.torque_rate_limit)
 
-    def rows(self, ctx: StepContext) -> Rows:
-        lower, upper = velocity_barrier_bounds(self.v, ctx.dyn.dq, self.gain, ctx.dyn.M,
-                                               self.rate)  # fmt: skip
-        return None, lower, upper
+    def fill(self, ctx: StepContext, l_box: np.ndarray, u_box: np.ndarray) -> None:
+        velocity_barrier_into(self.v, ctx.dyn.dq, self.gain, ctx.dyn.M, self.rate, l_box, u_box)
 
 
-class ObstacleDistance:
+class ObstacleDistance(RowConstraint):
     """Second-order barrier on each close link-obstacle pair (docs/design.md section 5):
 
     d'' + k1 d' + k2 (d - d_safe) >= 0, d' = n^T (J_p dq - v_obs),
@@ -103,19 +140,22 @@ class ObstacleDistance:
         self.k1, self.k2 = qp.barrier_k1, qp.barrier_k2
         self.distances = distances
 
-    def rows(self, ctx: StepContext) -> Rows:
+    def count(self, ctx: StepContext) -> int:
+        return len(ctx.pairs.distance)
+
+    def fill(self, ctx: StepContext, C: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+             r: int) -> int:  # fmt: skip
         pairs, obs, dyn = ctx.pairs, ctx.obstacles, ctx.dyn
         if len(pairs.distance) == 0:
-            return np.zeros((0, dyn.model.nv)), np.zeros(0), np.zeros(0)
-        G, lower = distance_rows(
-            dyn.J_world, dyn.dJ_world, dyn.dq, self.distances.joint_count[pairs.capsule],
-            pairs.link_point, pairs.normal, obs.velocity[pairs.obstacle],
-            obs.acceleration[pairs.obstacle], pairs.distance, ctx.safety_margin, self.k1, self.k2,
+            return 0
+        return distance_rows_into(
+            dyn.J_world, dyn.dJ_world, dyn.dq, self.distances.joint_count, pairs.capsule,
+            pairs.obstacle, pairs.link_point, pairs.normal, obs.velocity, obs.acceleration,
+            pairs.distance, ctx.safety_margin, self.k1, self.k2, C, lower, upper, r,
         )  # fmt: skip
-        return G, lower, np.full(len(lower), INF)
 
 
-class TableClearance:
+class TableClearance(RowConstraint):
     """The same second-order barrier against the table top the robot stands on, a plane the
     QP's obstacle rows do not see: d = min(a_z, b_z) - r - z_table for each capsule that a joint
     can lower (link0 and link1 cannot), n = +z, the nearest point the lower end of the capsule's
@@ -148,10 +188,13 @@ class TableClearance:
             )
         )  # fmt: skip
 
-    def rows(self, ctx: StepContext) -> Rows:
+    def count(self, ctx: StepContext) -> int:
+        return int(np.count_nonzero(self.distance < self.influence))
+
+    def fill(self, ctx: StepContext, C: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+             r: int) -> int:  # fmt: skip
         dyn = ctx.dyn
-        G, lower = table_rows(
+        return table_rows_into(
             dyn.J_world, dyn.dJ_world, dyn.dq, self.ncols, self.point, self.distance,
-            self.influence, self.margin, self.k1, self.k2,
+            self.influence, self.margin, self.k1, self.k2, C, lower, upper, r,
         )  # fmt: skip
-        return G, lower, np.full(len(lower), INF)

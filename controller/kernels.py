@@ -30,6 +30,44 @@ def impedance_torque(J, M, nle, q, dq, e, v_d, a_d, K, zeta, Kn, Dn, posture, da
 
 
 @njit(cache=True)
+def _barrier_row(J, dJ, dq, ncols, px, py, pz, nx, ny, nz, v_obs, a_obs, dist, margin, k1, k2,
+                 G, row):  # fmt: skip
+    """Row `row` of G (its first ncols columns; the rest zeroed) and the lower bound of
+    d'' + k1 d' + k2 (d - margin) >= 0 for one link point p, normal n (see distance_rows)."""
+    cx, cy, cz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx  # p x n
+    v0 = v1 = v2 = w0 = w1 = w2 = a0 = a1 = a2 = b0 = b1 = b2 = 0.0
+    for k in range(ncols):
+        G[row, k] = (
+            nx * J[0, k] + ny * J[1, k] + nz * J[2, k]
+            + cx * J[3, k] + cy * J[4, k] + cz * J[5, k]
+        )  # fmt: skip
+        dqk = dq[k]
+        v0 += J[0, k] * dqk
+        v1 += J[1, k] * dqk
+        v2 += J[2, k] * dqk
+        w0 += J[3, k] * dqk
+        w1 += J[4, k] * dqk
+        w2 += J[5, k] * dqk
+        a0 += dJ[0, k] * dqk
+        a1 += dJ[1, k] * dqk
+        a2 += dJ[2, k] * dqk
+        b0 += dJ[3, k] * dqk
+        b1 += dJ[4, k] * dqk
+        b2 += dJ[5, k] * dqk
+    for k in range(ncols, G.shape[1]):
+        G[row, k] = 0.0
+    vp0 = v0 + w1 * pz - w2 * py
+    vp1 = v1 + w2 * px - w0 * pz
+    vp2 = v2 + w0 * py - w1 * px
+    ap0 = a0 + b1 * pz - b2 * py + w1 * vp2 - w2 * vp1
+    ap1 = a1 + b2 * px - b0 * pz + w2 * vp0 - w0 * vp2
+    ap2 = a2 + b0 * py - b1 * px + w0 * vp1 - w1 * vp0
+    d_dot = nx * (vp0 - v_obs[0]) + ny * (vp1 - v_obs[1]) + nz * (vp2 - v_obs[2])
+    n_drift = nx * (ap0 - a_obs[0]) + ny * (ap1 - a_obs[1]) + nz * (ap2 - a_obs[2])
+    return -n_drift - k1 * d_dot - k2 * (dist - margin)
+
+
+@njit(cache=True)
 def distance_rows(J, dJ, dq, ncols, p, n, v_obs, a_obs, dist, margin, k1, k2):
     """Rows of d'' + k1 d' + k2 (d - margin) >= 0 for each link-obstacle pair, as G ddq >= lower.
 
@@ -41,37 +79,32 @@ def distance_rows(J, dJ, dq, ncols, p, n, v_obs, a_obs, dist, margin, k1, k2):
     d' = n.(v_p - v_obs),  d'' ~ n^T J_p ddq + n.a_p - n.a_obs.
     """
     m = n.shape[0]
-    nv = J.shape[1]
-    G = np.zeros((m, nv))
+    G = np.zeros((m, J.shape[1]))
     lower = np.zeros(m)
     for j in range(m):
-        nx, ny, nz = n[j, 0], n[j, 1], n[j, 2]
-        px, py, pz = p[j, 0], p[j, 1], p[j, 2]
-        cx, cy, cz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx  # p x n
-        v = np.zeros(3)
-        w = np.zeros(3)
-        a = np.zeros(3)
-        aw = np.zeros(3)
-        for k in range(ncols[j]):
-            G[j, k] = (
-                nx * J[0, k] + ny * J[1, k] + nz * J[2, k]
-                + cx * J[3, k] + cy * J[4, k] + cz * J[5, k]
-            )  # fmt: skip
-            for i in range(3):
-                v[i] += J[i, k] * dq[k]
-                w[i] += J[3 + i, k] * dq[k]
-                a[i] += dJ[i, k] * dq[k]
-                aw[i] += dJ[3 + i, k] * dq[k]
-        vp0 = v[0] + w[1] * pz - w[2] * py
-        vp1 = v[1] + w[2] * px - w[0] * pz
-        vp2 = v[2] + w[0] * py - w[1] * px
-        ap0 = a[0] + aw[1] * pz - aw[2] * py + w[1] * vp2 - w[2] * vp1
-        ap1 = a[1] + aw[2] * px - aw[0] * pz + w[2] * vp0 - w[0] * vp2
-        ap2 = a[2] + aw[0] * py - aw[1] * px + w[0] * vp1 - w[1] * vp0
-        d_dot = nx * (vp0 - v_obs[j, 0]) + ny * (vp1 - v_obs[j, 1]) + nz * (vp2 - v_obs[j, 2])
-        n_drift = nx * (ap0 - a_obs[j, 0]) + ny * (ap1 - a_obs[j, 1]) + nz * (ap2 - a_obs[j, 2])
-        lower[j] = -n_drift - k1 * d_dot - k2 * (dist[j] - margin)
+        lower[j] = _barrier_row(J, dJ, dq, ncols[j], p[j, 0], p[j, 1], p[j, 2], n[j, 0],
+                                n[j, 1], n[j, 2], v_obs[j], a_obs[j], dist[j], margin, k1, k2,
+                                G, j)  # fmt: skip
     return G, lower
+
+
+@njit(cache=True)
+def distance_rows_into(J, dJ, dq, joint_count, caps, obst, p, n, v_obs, a_obs, dist, margin,
+                       k1, k2, C, lo, hi, r):  # fmt: skip
+    """distance_rows written into rows r.. of (C, lo, hi) (hi = +1e20: no upper bound), pair j
+    being capsule caps[j] (moved by its first joint_count[caps[j]] joints) and obstacle
+    obst[j] (v_obs, a_obs: every obstacle's). Returns the rows written, or -1 (nothing
+    written) if they do not fit."""
+    m = caps.shape[0]
+    if r + m > C.shape[0]:
+        return -1
+    for j in range(m):
+        k = obst[j]
+        lo[r + j] = _barrier_row(J, dJ, dq, joint_count[caps[j]], p[j, 0], p[j, 1], p[j, 2],
+                                 n[j, 0], n[j, 1], n[j, 2], v_obs[k], a_obs[k], dist[j], margin,
+                                 k1, k2, C, r + j)  # fmt: skip
+        hi[r + j] = 1e20
+    return m
 
 
 @njit(cache=True)
@@ -96,26 +129,22 @@ def torque_window(tau_max, step, tau_prev):
 
 
 @njit(cache=True)
-def limit_barrier_bounds(lo, hi, q, dq, k1, k2):
-    """Bounds on ddq of the second-order joint-limit barrier: k2 (lo - q) - k1 dq <= ddq <=
-    k2 (hi - q) - k1 dq. Returns (lower, upper)."""
-    n = q.shape[0]
-    lower = np.empty(n)
-    upper = np.empty(n)
-    for i in range(n):
-        upper[i] = k2 * (hi[i] - q[i]) - k1 * dq[i]
-        lower[i] = k2 * (lo[i] - q[i]) - k1 * dq[i]
-    return lower, upper
+def limit_barrier_into(lo, hi, q, dq, k1, k2, l_box, u_box):
+    """Bounds on ddq of the second-order joint-limit barrier, k2 (lo - q) - k1 dq <= ddq <=
+    k2 (hi - q) - k1 dq, intersected into (l_box, u_box)."""
+    for i in range(q.shape[0]):
+        l_box[i] = max(l_box[i], k2 * (lo[i] - q[i]) - k1 * dq[i])
+        u_box[i] = min(u_box[i], k2 * (hi[i] - q[i]) - k1 * dq[i])
 
 
 @njit(cache=True)
-def velocity_barrier_bounds(v, dq, gain, M, rate):
-    """Bounds on ddq of the velocity barrier: gain (-v - dq) <= ddq <= gain (v - dq), and, since
-    the torque changes by at most `rate` (Nm/s), each joint's acceleration only as large as it
-    can still take back before its limit: |ddq_i| <= sqrt(2 j_i (v_i -+ dq_i)). j_i = c / r_i,
-    r_i the sum of |M_ki| over k, is a jerk every joint can have at once: c is the largest with
-    sum_i |M_ki| j_i <= rate for every k (gravity's and Coriolis' own change aside).
-    Returns (lower, upper)."""
+def velocity_barrier_into(v, dq, gain, M, rate, l_box, u_box):
+    """Bounds on ddq of the velocity barrier, intersected into (l_box, u_box): gain (-v - dq)
+    <= ddq <= gain (v - dq), and, since the torque changes by at most `rate` (Nm/s), each
+    joint's acceleration only as large as it can still take back before its limit:
+    |ddq_i| <= sqrt(2 j_i (v_i -+ dq_i)). j_i = c / r_i, r_i the sum of |M_ki| over k, is a
+    jerk every joint can have at once: c is the largest with sum_i |M_ki| j_i <= rate for
+    every k (gravity's and Coriolis' own change aside)."""
     n = dq.shape[0]
     r = np.empty(n)
     for i in range(n):
@@ -130,19 +159,18 @@ def velocity_barrier_bounds(v, dq, gain, M, rate):
             t += abs(M[k, i]) / r[i]
         worst = max(worst, t)
     c = rate / max(worst, 1e-9)
-    lower = np.empty(n)
-    upper = np.empty(n)
     for i in range(n):
         jerk = c / r[i]
         room_up = v[i] - dq[i]
         room_down = v[i] + dq[i]
-        upper[i] = gain * room_up
+        upper = gain * room_up
         if room_up > 0.0:
-            upper[i] = min(upper[i], np.sqrt(2.0 * jerk * room_up))
-        lower[i] = -gain * room_down
+            upper = min(upper, np.sqrt(2.0 * jerk * room_up))
+        lower = -gain * room_down
         if room_down > 0.0:
-            lower[i] = max(lower[i], -np.sqrt(2.0 * jerk * room_down))
-    return lower, upper
+            lower = max(lower, -np.sqrt(2.0 * jerk * room_down))
+        l_box[i] = max(l_box[i], lower)
+        u_box[i] = min(u_box[i], upper)
 
 
 @njit(cache=True)
@@ -216,23 +244,40 @@ def capsule_ends(H, frame_index, a_local, b_local, local_rot):
 
 
 @njit(cache=True)
-def pair_normals(link_pt, obs_pt, dist, a, b, caps, centre, obst):
-    """Unit normals from the obstacle to the link: FCL's nearest points, or (touching or
-    penetrating, where those are degenerate) the direction from the sphere centre to the
-    closest point of the capsule's segment."""
-    m = link_pt.shape[0]
+def pair_geometry(a, b, cap_radius, centre, obs_radius, caps, obst):
+    """Each pair's surface distance, the nearest point on the capsule and the unit normal from
+    the sphere to it, in closed form: with c the point of segment a-b closest to the sphere's
+    centre o, n = (c - o) / |c - o|, d = |c - o| - r_capsule - r_sphere and the link point
+    c - r_capsule n (the formula FCL evaluates for a sphere and a capsule apart). A centre on
+    the segment has no direction: n is then any unit vector normal to the axis.
+    Returns (distance, link point, normal)."""
+    m = caps.shape[0]
+    dist = np.empty(m)
+    point = np.empty((m, 3))
     normal = np.empty((m, 3))
     for j in range(m):
-        nvec = link_pt[j] - obs_pt[j]
-        norm = np.sqrt(nvec @ nvec)
-        if dist[j] <= 1e-6 or norm < 1e-9:
-            i, k = caps[j], obst[j]
-            ab = b[i] - a[i]
-            t = min(max((centre[k] - a[i]) @ ab / max(ab @ ab, 1e-12), 0.0), 1.0)
-            nvec = a[i] + t * ab - centre[k]
-            norm = np.sqrt(nvec @ nvec)
-        normal[j] = nvec / max(norm, 1e-12)
-    return normal
+        i, k = caps[j], obst[j]
+        ax, ay, az = a[i, 0], a[i, 1], a[i, 2]
+        ux, uy, uz = b[i, 0] - ax, b[i, 1] - ay, b[i, 2] - az
+        ll = max(ux * ux + uy * uy + uz * uz, 1e-12)
+        px, py, pz = centre[k, 0] - ax, centre[k, 1] - ay, centre[k, 2] - az
+        t = min(max((px * ux + py * uy + pz * uz) / ll, 0.0), 1.0)
+        nx, ny, nz = t * ux - px, t * uy - py, t * uz - pz  # c - o
+        norm = np.sqrt(nx * nx + ny * ny + nz * nz)
+        if norm < 1e-12:  # the centre on the axis: a direction normal to it
+            if abs(ux) < 0.9 * np.sqrt(ll):
+                nx, ny, nz = 0.0, -uz, uy
+            else:
+                nx, ny, nz = uz, 0.0, -ux
+            norm = max(np.sqrt(nx * nx + ny * ny + nz * nz), 1e-12)
+        nx, ny, nz = nx / norm, ny / norm, nz / norm
+        r = cap_radius[i]
+        dist[j] = norm - r - obs_radius[k]
+        point[j, 0] = ax + t * ux - r * nx
+        point[j, 1] = ay + t * uy - r * ny
+        point[j, 2] = az + t * uz - r * nz
+        normal[j, 0], normal[j, 1], normal[j, 2] = nx, ny, nz
+    return dist, point, normal
 
 
 @njit(cache=True)
@@ -251,17 +296,85 @@ def table_distances(a, b, caps, radius, height, point, dist):
 
 
 @njit(cache=True)
-def table_rows(J, dJ, dq, ncols, point, dist, influence, margin, k1, k2):
+def table_rows_into(J, dJ, dq, ncols, point, dist, influence, margin, k1, k2, C, lo, hi, r):
     """distance_rows for the capsules closer than `influence` to the table (normal +z, the plane
-    still), from table_distances' points and distances."""
-    near = np.flatnonzero(dist < influence)
-    m = near.shape[0]
-    n = np.zeros((m, 3))
-    n[:, 2] = 1.0
-    still = np.zeros((m, 3))
-    return distance_rows(
-        J, dJ, dq, ncols[near], point[near], n, still, still, dist[near], margin, k1, k2
-    )
+    still), from table_distances' points and distances, written into rows r.. of (C, lo, hi).
+    Returns the rows written, or -1 (nothing written) if they do not fit."""
+    m = 0
+    for j in range(dist.shape[0]):
+        m += dist[j] < influence
+    if r + m > C.shape[0]:
+        return -1
+    still = np.zeros(3)
+    row = r
+    for j in range(dist.shape[0]):
+        if dist[j] < influence:
+            lo[row] = _barrier_row(J, dJ, dq, ncols[j], point[j, 0], point[j, 1], point[j, 2],
+                                   0.0, 0.0, 1.0, still, still, dist[j], margin, k1, k2, C, row)
+            hi[row] = 1e20
+            row += 1
+    return m
+
+
+@njit(cache=True)
+def torque_rows_into(M, nle, tau_max, step, tau_prev, C, lo, hi, r):
+    """The torque window (torque_window) as rows r..r+n of (C, lo, hi): lower - nle <= M ddq <=
+    upper - nle. Returns n, or -1 (nothing written) if they do not fit."""
+    n = M.shape[0]
+    if r + n > C.shape[0]:
+        return -1
+    for i in range(n):
+        low = max(-tau_max[i], tau_prev[i] - step)
+        up = max(min(tau_max[i], tau_prev[i] + step), low)
+        for k in range(n):
+            C[r + i, k] = M[i, k]
+        lo[r + i] = low - nle[i]
+        hi[r + i] = up - nle[i]
+    return n
+
+
+@njit(cache=True)
+def free_rows(C, lo, hi, start, stop):
+    """Rows start..stop of (C, lo, hi) made free: zero, -1e20 <= 0 <= 1e20."""
+    for i in range(start, stop):
+        for k in range(C.shape[1]):
+            C[i, k] = 0.0
+        lo[i] = -1e20
+        hi[i] = 1e20
+
+
+@njit(cache=True)
+def settle_box(l_box, u_box):
+    """Conflicting bounds (a state already past a barrier) both moved to their midpoint."""
+    for i in range(l_box.shape[0]):
+        if l_box[i] > u_box[i]:
+            mid = 0.5 * (l_box[i] + u_box[i])
+            l_box[i] = mid
+            u_box[i] = mid
+
+
+@njit(cache=True)
+def qp_objective_into(M, task_metric, weight, tau_free, H, g):
+    """qp_objective written into H and g."""
+    ddq = np.linalg.solve(M, tau_free)
+    n = M.shape[0]
+    for i in range(n):
+        for k in range(n):
+            H[i, k] = M[i, k] + weight * task_metric[i, k]
+    for i in range(n):
+        s = 0.0
+        for k in range(n):
+            s += H[i, k] * ddq[k]
+        g[i] = -s
+
+
+@njit(cache=True)
+def any_above(z, start, stop, threshold):
+    """Whether |z[i]| > threshold for some i in start..stop."""
+    for i in range(start, stop):  # noqa: SIM110 (numba compiles loops, not generators)
+        if abs(z[i]) > threshold:
+            return True
+    return False
 
 
 @njit(cache=True)
@@ -300,14 +413,22 @@ def warm_up() -> None:
     distance_rows(J, J, z7, idx, pts, pts, pts, pts, np.zeros(1), 0.0, 1.0, 1.0)
     qp_objective(M, M, 1.0, z7)
     torque_window(z7 + 1.0, 1.0, z7)
-    limit_barrier_bounds(z7, z7, z7, z7, 1.0, 1.0)
-    velocity_barrier_bounds(z7, z7, 1.0, M, 1.0)
+    limit_barrier_into(z7, z7, z7, z7, 1.0, 1.0, z7.copy(), z7.copy())
+    velocity_barrier_into(z7, z7, 1.0, M, 1.0, z7.copy(), z7.copy())
     a, b = np.zeros((2, 3)), np.ones((2, 3))
     broad_phase(a, b, np.ones(2), pts, np.ones(1), 0.1, 4, 2)
-    pair_normals(pts, pts, np.zeros(1), a, b, idx, pts, idx)
+    pair_geometry(a, b, np.ones(2), pts, np.ones(1), idx, idx)
     capsule_ends(np.zeros((1, 4, 4)), idx, pts, pts, np.zeros((1, 3, 3)))
     table_distances(a, b, idx, np.ones(1), 0.0, pts, np.zeros(1))
-    table_rows(J, J, z7, idx, pts, np.zeros(1), 0.1, 0.0, 1.0, 1.0)
+    C, lo, hi = np.zeros((9, 7)), np.zeros(9), np.zeros(9)
+    distance_rows_into(J, J, z7, idx, idx, idx, pts, pts, pts, pts, np.zeros(1), 0.0, 1.0, 1.0,
+                       C, lo, hi, 0)  # fmt: skip
+    table_rows_into(J, J, z7, idx, pts, np.zeros(1), 0.1, 0.0, 1.0, 1.0, C, lo, hi, 0)
+    torque_rows_into(M, z7, z7 + 1.0, 1.0, z7, C, lo, hi, 0)
+    free_rows(C, lo, hi, 0, 1)
+    settle_box(z7.copy(), z7.copy())
+    qp_objective_into(M, M, 1.0, z7, M.copy(), z7.copy())
+    any_above(z7, 0, 7, 1.0)
     all_finite(z7)
     all_finite(pts)
     valid_obstacles(pts, pts, pts, np.ones(1))

@@ -1,9 +1,11 @@
-"""Link-obstacle distances with python-fcl: arm capsules against obstacle spheres.
+"""Link-obstacle distances: arm capsules against obstacle spheres.
 
-An exact point-segment test (compiled) is the broad phase; python-fcl computes the distance and the
-nearest points of every pair inside the influence distance (and of the nearest pair otherwise, so
-that the logged clearance is always an FCL distance): its closed-form sphere-capsule distance for
-shapes apart, its signed distance (penetration depth) for shapes that overlap.
+An exact point-segment test (compiled) is the broad phase; it keeps every pair inside the
+influence distance (and the nearest pair otherwise, so that the clearance is always measured).
+For shapes apart the same compiled pass gives each pair's distance, nearest link point and normal
+in closed form, the formula python-fcl evaluates for a sphere and a capsule (tests/controller
+check the two agree to rounding). Only pairs whose shapes overlap go to python-fcl, for its
+signed distance (penetration depth): the broad phase decides every other pair on its own.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 
 from controller.dynamics import RobotDynamics
 from controller.interface import ObstacleState
-from controller.kernels import broad_phase, capsule_ends, pair_normals
+from controller.kernels import broad_phase, capsule_ends, pair_geometry
 from controller.robot_config import Capsule
 from controller.robot_model import PandaModel
 
@@ -78,7 +80,6 @@ class LinkDistances:
             )
         self._local_rot = np.array(local_rot)
         self._spheres: list[tuple[float, fcl.CollisionObject]] = []
-        self._request = fcl.DistanceRequest(enable_nearest_points=True)
         self._request_signed = fcl.DistanceRequest(
             enable_nearest_points=True, enable_signed_distance=True
         )
@@ -137,32 +138,34 @@ class LinkDistances:
             self.a_world, self.b_world, self.radius, obs.position, obs.radius,
             influence, max_pairs, len(self.radius) if per_obstacle is None else per_obstacle,
         )  # fmt: skip
+        dist, link_pt, normal = pair_geometry(
+            self.a_world, self.b_world, self.radius, obs.position, obs.radius, caps, obst
+        )
+        if exact[0] <= TOUCHING:  # closest first: some pair overlaps
+            self._signed_distances(obs, caps, obst, exact, dist, link_pt)
+            smallest = float(dist.min())
+        else:
+            smallest = float(dist[0])
+        if dist[-1] < influence:  # the broad phase's pairs, all inside
+            return DistancePairs(caps, obst, dist, link_pt, normal, smallest)
+        keep = dist < influence
+        return DistancePairs(caps[keep], obst[keep], dist[keep], link_pt[keep], normal[keep],
+                             smallest)  # fmt: skip
+
+    def _signed_distances(self, obs: ObstacleState, caps: np.ndarray, obst: np.ndarray,
+                          exact: np.ndarray, dist: np.ndarray, link_pt: np.ndarray) -> None:
+        """FCL's signed distance (penetration depth) and nearest link point, into `dist` and
+        `link_pt`, for the pairs whose shapes overlap; the normal stays the direction from the
+        sphere's centre to the capsule's axis, which FCL's degenerate nearest points lack."""
         spheres = self._place_spheres(obs)
-        objects, placed, distance = self._objects, self._placed, fcl.distance
-        centre, rotation = self._centre, self._cap_rotation
-        dist, link_pts, obs_pts = [], [], []
-        for i, k, d in zip(caps.tolist(), obst.tolist(), exact.tolist(), strict=True):
+        objects, placed = self._objects, self._placed
+        for j in np.flatnonzero(exact <= TOUCHING).tolist():
+            i = int(caps[j])
             cap = objects[i]
             if not placed[i]:  # FCL's capsule is along its z axis, centred at its origin
-                cap.setRotation(rotation[i])
-                cap.setTranslation(centre[i])
+                cap.setRotation(self._cap_rotation[i])
+                cap.setTranslation(self._centre[i])
                 placed[i] = True
-            # apart, FCL's sphere-capsule distance is closed-form (exact); its signed distance,
-            # needed only for overlapping shapes, is an iterative estimate and twice as slow
-            request = self._request if d > TOUCHING else self._request_signed
             result = fcl.DistanceResult()
-            dist.append(distance(cap, spheres[k], request, result))
-            p_link, p_obs = result.nearest_points
-            link_pts.append(p_link)
-            obs_pts.append(p_obs)
-        dist_a, link_pt, obs_pt = np.array(dist), np.array(link_pts), np.array(obs_pts)
-        normal = pair_normals(
-            link_pt, obs_pt, dist_a, self.a_world, self.b_world, caps, obs.position, obst
-        )
-        smallest = float(dist_a.min())
-        keep = dist_a < influence
-        if keep.all():  # the broad phase's pairs, all inside (FCL's distance is its own here)
-            return DistancePairs(caps, obst, dist_a, link_pt, normal, smallest)
-        return DistancePairs(
-            caps[keep], obst[keep], dist_a[keep], link_pt[keep], normal[keep], smallest
-        )
+            dist[j] = fcl.distance(cap, spheres[int(obst[j])], self._request_signed, result)
+            link_pt[j] = result.nearest_points[0]

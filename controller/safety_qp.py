@@ -25,8 +25,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controller.constraints import INF, ObstacleDistance, StepContext, TableClearance, TorqueLimit
-from controller.kernels import qp_objective
+from controller.constraints import (
+    INF,
+    BoxConstraint,
+    ObstacleDistance,
+    StepContext,
+    TableClearance,
+    TorqueLimit,
+)
+from controller.kernels import any_above, free_rows, qp_objective_into, settle_box
 from controller.robot_config import QPConfig
 from controller.slack_qp import QPSettings, SlackQP, WarmQP
 
@@ -62,25 +69,26 @@ class SafetyQP:
         self.nv, self.n_rows = nv, n_rows
         self.constraints = list(constraints)
         self.task_weight = cfg.task_weight
-        self.C = np.zeros((n_rows, nv))
-        self.l = np.full(n_rows, -INF)
-        self.u = np.full(n_rows, INF)
-        self.l_box = np.full(nv, -INF)
-        self.u_box = np.full(nv, INF)
+        settings = QPSettings(cfg.eps_abs, cfg.eps_primal_infeasible, cfg.max_iter,
+                              cfg.max_iter_inner)  # fmt: skip
+        self.strict = WarmQP(nv, n_rows, settings)
+        # the constraints fill the strict QP's own arrays: nothing is copied to solve it
+        s = self.strict
+        self.C, self.l, self.u, self.l_box, self.u_box = s.C, s.l, s.u, s.l_box, s.u_box
         self._distance_rows = slice(0, 0)  # the obstacle-distance constraint's rows, this step
         self._torque_rows = slice(0, 0)  # the torque window's rows
         self._table_rows = slice(0, 0)  # the table barrier's rows
         kinds = [isinstance(c, (ObstacleDistance, TableClearance)) for c in self.constraints]
         if any(kinds) and not all(kinds[kinds.index(True) :]):
             raise ValueError("safety QP: the barrier constraints must come last (one soft block)")
-        self._kinds = [
-            (c, isinstance(c, ObstacleDistance), k)
-            for c, k in zip(self.constraints, kinds, strict=True)
-        ]
+        self._boxes = [c for c in self.constraints if isinstance(c, BoxConstraint)]
+        self._row_kinds = [
+            (c, "distance" if isinstance(c, ObstacleDistance) else "table"
+             if isinstance(c, TableClearance) else "torque" if isinstance(c, TorqueLimit)
+             else "")
+            for c in self.constraints if not isinstance(c, BoxConstraint)
+        ]  # fmt: skip
         self._rows_used = 0  # rows [0, _rows_used) hold last step's constraints; the rest are free
-        settings = QPSettings(cfg.eps_abs, cfg.eps_primal_infeasible, cfg.max_iter,
-                              cfg.max_iter_inner)  # fmt: skip
-        self.strict = WarmQP(nv, n_rows, settings)
         self.main = SlackQP(nv, n_rows, settings, slacks=2)
         self.brake = SlackQP(nv, n_rows, settings, soft_box=True)
         self._episode = False  # the last step's barriers gave way: start from the slack QP
@@ -92,54 +100,42 @@ class SafetyQP:
     def assemble(self, ctx: StepContext) -> None:
         """Fill C, l, u, l_box, u_box from the constraints (too many rows is an error)."""
         C, lo_rows, hi_rows, l_box, u_box = self.C, self.l, self.u, self.l_box, self.u_box
+        l_box.fill(-INF)
+        u_box.fill(INF)
+        for con in self._boxes:
+            con.fill(ctx, l_box, u_box)
         r = 0
-        boxed = False
-        for con, is_distance, _ in self._kinds:
-            G, lo, hi = con.rows(ctx)
-            if G is None:
-                if boxed:
-                    np.maximum(l_box, lo, out=l_box)
-                    np.minimum(u_box, hi, out=u_box)
-                else:
-                    l_box[:], u_box[:] = lo, hi
-                    boxed = True
-                continue
-            m = len(lo)
-            if r + m > self.n_rows:
-                raise ValueError(f"safety QP: {r + m} rows exceed the {self.n_rows} allotted")
-            C[r : r + m] = G
-            lo_rows[r : r + m] = lo
-            hi_rows[r : r + m] = hi
-            if is_distance:
+        self._distance_rows = self._table_rows = slice(0, 0)
+        for con, kind in self._row_kinds:
+            m = con.fill(ctx, C, lo_rows, hi_rows, r)
+            if m < 0:
+                raise ValueError(f"safety QP: {r + con.count(ctx)} rows exceed the "
+                                 f"{self.n_rows} allotted")  # fmt: skip
+            if kind == "distance":
                 self._distance_rows = slice(r, r + m)
-            if isinstance(con, TorqueLimit):
+            elif kind == "torque":
                 self._torque_rows = slice(r, r + m)
-            if isinstance(con, TableClearance):
+            elif kind == "table":
                 self._table_rows = slice(r, r + m)
             r += m
         if r < self._rows_used:  # rows filled last step but not this one: free again
-            C[r : self._rows_used] = 0.0
-            lo_rows[r : self._rows_used] = -INF
-            hi_rows[r : self._rows_used] = INF
+            free_rows(C, lo_rows, hi_rows, r, self._rows_used)
         self._rows_used = r
-        if not boxed:
-            l_box[:], u_box[:] = -INF, INF
-        # conflicting box bounds (a state already past a barrier): keep the one that brakes
-        bad = l_box > u_box
-        if bad.any():
-            mid = 0.5 * (l_box[bad] + u_box[bad])
-            l_box[bad] = mid
-            u_box[bad] = mid
+        settle_box(l_box, u_box)  # a state already past a barrier: keep the one that brakes
 
     def objective(
         self, ctx: StepContext, tau_imp: np.ndarray, task_metric: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """(H, g) of the QP; `task_metric` is J^T Lambda J (None: the plain M^-1 torque metric)."""
-        M = ctx.dyn.M
+        """(H, g) of the QP, written into the strict QP's own; `task_metric` is J^T Lambda J
+        (None: the plain M^-1 torque metric)."""
+        M, H, g = ctx.dyn.M, self.strict.H, self.strict.g
         tau_free = tau_imp - ctx.dyn.nle
         if task_metric is None or self.task_weight == 0.0:
-            return M, -tau_free
-        return qp_objective(M, task_metric, self.task_weight, tau_free)
+            H[:] = M
+            np.negative(tau_free, out=g)
+        else:
+            qp_objective_into(M, task_metric, self.task_weight, tau_free, H, g)
+        return H, g
 
     def solve(
         self,
@@ -197,10 +193,10 @@ class SafetyQP:
         return sol
 
     def _solve_strict(self, H: np.ndarray, g: np.ndarray) -> tuple[bool, np.ndarray]:
-        """Every row hard: (solved, ddq)."""
+        """Every row hard: (solved, ddq); the rows are already the strict QP's own."""
         qp = self.strict
-        qp.H[:], qp.g[:], qp.C[:], qp.l[:], qp.u[:] = H, g, self.C, self.l, self.u
-        qp.l_box[:], qp.u_box[:] = self.l_box, self.u_box
+        if H is not qp.H:
+            qp.H[:], qp.g[:] = H, g
         return qp.solve()
 
     def _obstacle_binds(self, qp: object) -> bool:
@@ -208,7 +204,7 @@ class SafetyQP:
         rows = self._distance_rows
         if rows.stop <= rows.start:
             return False
-        return bool(np.any(np.abs(qp.results.z[rows]) > ACTIVE_DUAL))
+        return bool(any_above(qp.results.z, rows.start, rows.stop, ACTIVE_DUAL))
 
     def _brake(self, ctx: StepContext) -> tuple[bool, np.ndarray]:
         """Damping, ddq = -c dq, as closely as the torque window allows (hard), in the M metric,

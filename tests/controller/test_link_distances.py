@@ -1,7 +1,8 @@
-"""python-fcl link distances against the exact capsule-sphere formula, and the influence filter."""
+"""Link distances against python-fcl and the exact capsule-sphere formula; the influence filter."""
 
 from __future__ import annotations
 
+import fcl
 import numpy as np
 
 from controller.dynamics import RobotDynamics
@@ -16,7 +17,22 @@ def _obstacles(centres, radius):
     )
 
 
-def test_fcl_distance_and_normal_match_the_capsule_sphere_formula(panda, robot_cfg):
+def _fcl_pair(dist, c, centre, radius):
+    """python-fcl's own distance and nearest link point for capsule c and a sphere."""
+    a, b = dist.a_world[c], dist.b_world[c]
+    axis = b - a
+    cap = fcl.CollisionObject(fcl.Capsule(float(dist.radius[c]), float(np.linalg.norm(axis))),
+                              fcl.Transform(dist.capsule_rotation[c], 0.5 * (a + b)))  # fmt: skip
+    sphere = fcl.CollisionObject(fcl.Sphere(radius), fcl.Transform(np.asarray(centre, float)))
+    result = fcl.DistanceResult()
+    d = fcl.distance(cap, sphere, fcl.DistanceRequest(enable_nearest_points=True), result)
+    return d, np.array(result.nearest_points[0])
+
+
+def test_closed_form_pairs_match_python_fcl(panda, robot_cfg):
+    """Shapes apart are measured in closed form (compiled), python-fcl's own formula: the
+    distance and the nearest link point agree with FCL to rounding, the normal runs from the
+    sphere to the link point and the link point lies on the capsule."""
     rng = np.random.default_rng(1)
     dyn = RobotDynamics(panda)
     dist = LinkDistances(panda, robot_cfg.capsules)
@@ -31,22 +47,18 @@ def test_fcl_distance_and_normal_match_the_capsule_sphere_formula(panda, robot_c
         pairs = dist.compute(obs, influence=10.0, max_pairs=64, per_obstacle=64)
         for j in range(len(pairs.distance)):
             c = int(pairs.capsule[j])
-            exact = (
-                segment_point_distance(dist.a_world[c], dist.b_world[c], centre)
-                - dist.radius[c]
-                - 0.05
-            )
-            if exact <= 1e-3:
+            d_fcl, p_fcl = _fcl_pair(dist, c, centre, 0.05)
+            if d_fcl <= 1e-3:
                 continue
-            # apart, FCL's sphere-capsule distance is its closed form: exact, and so are its
-            # nearest points (its signed distance, GJK/EPA, was up to 5 um and 0.5 mm off)
-            assert abs(pairs.distance[j] - exact) < 1e-12
-            # the normal points from the obstacle to the link point, which lies on the capsule
+            assert abs(pairs.distance[j] - d_fcl) < 1e-9
+            np.testing.assert_allclose(pairs.link_point[j], p_fcl, atol=1e-9)
             np.testing.assert_allclose(
                 pairs.link_point[j] - pairs.normal[j] * pairs.distance[j],
                 centre + 0.05 * pairs.normal[j],
                 atol=1e-12,
             )
+            exact = segment_point_distance(dist.a_world[c], dist.b_world[c], pairs.link_point[j])
+            assert abs(exact - dist.radius[c]) < 1e-12
             checked += 1
         assert pairs.min_distance == min(pairs.distance)
     assert checked > 100
