@@ -2,14 +2,15 @@
 
 While bench/control_step.py runs the controller, `FloorRecorder` keeps what each step handed to
 its libraries: the joint state Pinocchio evaluates, Ruckig's input, the capsule-sphere pairs the
-broad phase gave python-fcl (with both shapes' placements) and the strict ProxSuite QP's
-problem. `replay` then makes exactly those calls again, step after step, with nothing between
-them: Pinocchio's computeAllTerms, computeJointJacobiansTimeVariation, updateFramePlacements and
-the TCP's frame Jacobian (controller.dynamics), one Ruckig update, placing and measuring each
-FCL pair (controller.link_distances), and ProxSuite's update and solve of the same QP warm-started
-from the previous step's answer (controller.slack_qp). The time of each replayed step is what
-the step cannot go below with these libraries called one by one from Python; the step's own
-time over it is the glue's share.
+step gave python-fcl (with both shapes' placements: only overlapping pairs go to FCL, the broad
+phase measuring the others in closed form) and the strict ProxSuite QP's problem. `replay`
+then makes exactly those calls again, step after step, with nothing between them: Pinocchio's
+computeAllTerms, computeJointJacobiansTimeVariation, updateFramePlacements and the TCP's frame
+Jacobian (controller.dynamics), one Ruckig update, placing and measuring each FCL pair
+(controller.link_distances), and ProxSuite's update and solve of the same QP warm-started from
+the previous step's answer (controller.slack_qp). The time of each replayed step is what the
+step cannot go below with these libraries called one by one from Python; the step's own time
+over it is the glue's share.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from ruckig import InputParameter, OutputParameter, Ruckig
 from controller.controller import CartesianController
 from controller.interface import ObstacleState
 from controller.kernels import broad_phase
+from controller.link_distances import TOUCHING
 from controller.proxsuite_build import proxqp
 from controller.robot_model import PandaModel
 
@@ -41,9 +43,8 @@ class StepCalls:
     q: np.ndarray
     dq: np.ndarray
     ruckig: dict[str, list[float]]  # the input parameter's fields before the step's update
-    capsule: np.ndarray  # (n,) the FCL pairs' capsule indices
+    capsule: np.ndarray  # (n,) the FCL pairs' capsule indices (the overlapping pairs)
     sphere: np.ndarray  # (n,) and obstacle indices
-    touching: np.ndarray  # (n,) bool: FCL's signed distance (overlapping shapes)
     capsule_centre: np.ndarray  # (C, 3) every capsule's placement
     capsule_rotation: np.ndarray  # (C, 3, 3)
     sphere_centre: np.ndarray  # (K, 3)
@@ -71,16 +72,16 @@ class FloorRecorder:
                 cfg.influence_distance, cfg.max_distance_rows,
                 len(d.radius) if cfg.max_pairs_per_obstacle is None else cfg.max_pairs_per_obstacle,
             )  # fmt: skip
+            touching = exact <= TOUCHING  # the pairs the step hands to python-fcl
+            caps, obst = caps[touching], obst[touching]
         else:
             caps = obst = np.zeros(0, dtype=np.int64)
-            exact = np.zeros(0)
         s = ctrl.qp.strict
         # the step sets max_velocity (the speed cap) before its update; the rest as found
         self._ruckig["max_velocity"] = list(ctrl.timing.ruckig_input.max_velocity)
         self.steps.append(StepCalls(
             q=ctrl.dyn.q.copy(), dq=ctrl.dyn.dq.copy(), ruckig=self._ruckig,
             capsule=np.asarray(caps).copy(), sphere=np.asarray(obst).copy(),
-            touching=np.asarray(exact) <= 1e-6,
             capsule_centre=0.5 * (d.a_world + d.b_world),
             capsule_rotation=d.capsule_rotation.copy(),
             sphere_centre=np.array(obstacles.position, dtype=float).reshape(-1, 3),
@@ -103,7 +104,6 @@ def replay(steps: list[StepCalls], ctrl: CartesianController, panda: PandaModel
                                     fcl.Transform())
                 for r, a, b in zip(d.radius, d.a_local, d.b_local, strict=True)]  # fmt: skip
     spheres: dict[float, fcl.CollisionObject] = {}
-    request = fcl.DistanceRequest(enable_nearest_points=True)
     signed = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
     otg, inp, out = Ruckig(1, ctrl.timing.dt), InputParameter(1), OutputParameter(1)
     s = ctrl.qp.strict
@@ -139,14 +139,13 @@ def replay(steps: list[StepCalls], ctrl: CartesianController, panda: PandaModel
         for obj, centre in zip(objs, st.sphere_centre, strict=True):  # each sphere once
             obj.setTranslation(centre)
         placed = set()
-        for c, k, touching in zip(st.capsule.tolist(), st.sphere.tolist(), st.touching.tolist(),
-                                  strict=True):  # fmt: skip
+        for c, k in zip(st.capsule.tolist(), st.sphere.tolist(), strict=True):
             cap = capsules[c]
             if c not in placed:  # each capsule once, as the step places them
                 cap.setRotation(st.capsule_rotation[c])
                 cap.setTranslation(st.capsule_centre[c])
                 placed.add(c)
-            fcl.distance(cap, objs[k], signed if touching else request, fcl.DistanceResult())
+            fcl.distance(cap, objs[k], signed, fcl.DistanceResult())
         t3 = time.perf_counter()
         qp.update(H, g, None, None, C, lo, hi, lb, ub, update_preconditioner=False)
         qp.solve()

@@ -9,6 +9,7 @@ reason.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -23,13 +24,12 @@ from controller.constraints import (
     TorqueLimit,
 )
 from controller.dynamics import RobotDynamics
-from controller.impedance import CartesianTarget, ImpedanceLaw
+from controller.impedance import ImpedanceLaw
 from controller.interface import ObstacleState
 from controller.kernels import all_finite, warm_up
 from controller.link_distances import DistancePairs, LinkDistances
 from controller.path_timing import CartesianCommand, PathTiming
 from controller.pose_path import PosePath
-from controller.quaternion import quat_to_matrix_single
 from controller.robot_config import RobotConfig
 from controller.robot_model import PandaModel
 from controller.safety_qp import SafetyQP
@@ -111,7 +111,6 @@ class CartesianController:
         self.tau_prev: np.ndarray | None = None
         self.counters = ControllerCounters()
         self.force_infeasible = False  # fault injection: the QP given contradictory rows
-        self._target = CartesianTarget(np.zeros(3), np.eye(3), np.zeros(6), np.zeros(6))
 
     def set_path(self, path: PosePath, near: float | None = None) -> None:
         """Follow a new path; the timing continues from the current command without a jump
@@ -140,13 +139,9 @@ class CartesianController:
         t1 = time.perf_counter()
         cmd = self.timing.step()
         t2 = time.perf_counter()
-        tgt = self._target
-        tgt.position = cmd.position
-        tgt.rotation = quat_to_matrix_single(cmd.quat)
-        tgt.velocity = np.concatenate([cmd.lin_vel, cmd.ang_vel])
-        tgt.acceleration = np.concatenate([cmd.lin_acc, cmd.ang_acc])
-        tau_imp = self.impedance.torque(dyn, tgt)
-        self.timing.follow_lag(float(np.linalg.norm(self.impedance.error[:3])))
+        tau_imp = self.impedance.torque(dyn, cmd)
+        e = self.impedance.error
+        self.timing.follow_lag(math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]))
         t3 = time.perf_counter()
         self.distances.place(dyn)
         pairs: DistancePairs = self.distances.compute(

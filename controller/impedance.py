@@ -9,28 +9,16 @@ dynamically consistent null-space projector N^T = I - J^T Lambda J M^-1 on a pos
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-import pinocchio as pin
 
 from controller.dynamics import RobotDynamics
-from controller.kernels import impedance_torque
+from controller.kernels import impedance_step
+from controller.path_timing import CartesianCommand
 from controller.robot_config import ImpedanceGains
 
 
-@dataclass
-class CartesianTarget:
-    """Desired TCP pose, twist and acceleration in the world frame."""
-
-    position: np.ndarray  # (3,)
-    rotation: np.ndarray  # (3, 3)
-    velocity: np.ndarray  # (6,) [v; omega]
-    acceleration: np.ndarray  # (6,) [a; alpha]
-
-
 class ImpedanceLaw:
-    """Computes the impedance torque for the current `RobotDynamics` and a `CartesianTarget`."""
+    """Computes the impedance torque for the current `RobotDynamics` and a `CartesianCommand`."""
 
     def __init__(self, gains: ImpedanceGains, singular_damping: float = 1e-4) -> None:
         k = np.array([gains.stiffness_translation] * 3 + [gains.stiffness_rotation] * 3)
@@ -43,12 +31,12 @@ class ImpedanceLaw:
         self.error = np.zeros(6)  # last pose error [m; rad], for logging
         self.task_metric = np.zeros((7, 7))  # J^T Lambda J of the last call (for the safety QP)
 
-    def torque(self, dyn: RobotDynamics, target: CartesianTarget) -> np.ndarray:
-        e = self.error
-        e[:3] = target.position - dyn.tcp_position
-        e[3:] = pin.log3(target.rotation @ dyn.tcp_rotation.T)
-        tau, self.task_metric = impedance_torque(
-            dyn.J_tcp, dyn.M, dyn.nle, dyn.q, dyn.dq, e, target.velocity, target.acceleration,
-            self.K, self.zeta, self.Kn, self.Dn, self.posture, self.singular_damping,
+    def torque(self, dyn: RobotDynamics, cmd: CartesianCommand) -> np.ndarray:
+        """The torque towards the commanded pose, twist and acceleration (one compiled call);
+        keeps the pose error in `error` and J^T Lambda J in `task_metric`."""
+        return impedance_step(
+            dyn.J_tcp, dyn.M, dyn.nle, dyn.q, dyn.dq, dyn.tcp_position, dyn.tcp_rotation,
+            cmd.position, cmd.quat, cmd.lin_vel, cmd.ang_vel, cmd.lin_acc, cmd.ang_acc, self.K,
+            self.zeta, self.Kn, self.Dn, self.posture, self.singular_damping, self.error,
+            self.task_metric,
         )  # fmt: skip
-        return tau

@@ -30,6 +30,68 @@ def impedance_torque(J, M, nle, q, dq, e, v_d, a_d, K, zeta, Kn, Dn, posture, da
 
 
 @njit(cache=True)
+def rotation_log(E, out):
+    """The rotation vector log(E) of a rotation matrix E (angle in [0, pi]) into out[0:3]:
+    theta / (2 sin theta) vee(E - E^T), theta = acos((tr E - 1) / 2), with the series
+    1 + theta^2 / 6 for theta / sin theta near 0; near pi, from E's quaternion (w >= 0, the
+    largest of w, x, y, z found first), where vee(E - E^T) vanishes. pinocchio.log3's result."""
+    tr = E[0, 0] + E[1, 1] + E[2, 2]
+    c = min(max(0.5 * (tr - 1.0), -1.0), 1.0)
+    theta = np.arccos(c)
+    if theta < np.pi - 1e-2:
+        t = 1.0 + theta * theta / 6.0 if theta < 1e-4 else theta / np.sin(theta)
+        out[0] = 0.5 * t * (E[2, 1] - E[1, 2])
+        out[1] = 0.5 * t * (E[0, 2] - E[2, 0])
+        out[2] = 0.5 * t * (E[1, 0] - E[0, 1])
+        return
+    # near pi: the axis from the largest diagonal entry (Shepperd), the angle from atan2
+    if E[0, 0] >= E[1, 1] and E[0, 0] >= E[2, 2]:
+        x = 0.5 * np.sqrt(max(1.0 + E[0, 0] - E[1, 1] - E[2, 2], 0.0))
+        y, z, w = (E[0, 1] + E[1, 0]) / (4 * x), (E[0, 2] + E[2, 0]) / (4 * x), \
+            (E[2, 1] - E[1, 2]) / (4 * x)
+    elif E[1, 1] >= E[2, 2]:
+        y = 0.5 * np.sqrt(max(1.0 - E[0, 0] + E[1, 1] - E[2, 2], 0.0))
+        x, z, w = (E[0, 1] + E[1, 0]) / (4 * y), (E[1, 2] + E[2, 1]) / (4 * y), \
+            (E[0, 2] - E[2, 0]) / (4 * y)
+    else:
+        z = 0.5 * np.sqrt(max(1.0 - E[0, 0] - E[1, 1] + E[2, 2], 0.0))
+        x, y, w = (E[0, 2] + E[2, 0]) / (4 * z), (E[1, 2] + E[2, 1]) / (4 * z), \
+            (E[1, 0] - E[0, 1]) / (4 * z)
+    if w < 0.0:
+        x, y, z, w = -x, -y, -z, -w
+    n = np.sqrt(x * x + y * y + z * z)
+    k = 2.0 * np.arctan2(n, w) / n
+    out[0], out[1], out[2] = k * x, k * y, k * z
+
+
+@njit(cache=True)
+def impedance_step(J, M, nle, q, dq, p, R, p_d, quat_d, v_d, w_d, a_d, al_d, K, zeta, Kn, Dn,
+                   posture, damping, error, task_metric):  # fmt: skip
+    """impedance_torque towards the commanded pose (p_d, unit quaternion quat_d (w, x, y, z)),
+    twist (v_d, w_d) and acceleration (a_d, al_d): the pose error e = [p_d - p; log(R_d R^T)]
+    into `error`, J^T Lambda J into `task_metric`; returns tau."""
+    w, x, y, z = quat_d[0], quat_d[1], quat_d[2], quat_d[3]
+    Rd = np.empty((3, 3))
+    Rd[0, 0], Rd[0, 1], Rd[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
+    Rd[1, 0], Rd[1, 1], Rd[1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
+    Rd[2, 0], Rd[2, 1], Rd[2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
+    E = Rd @ R.T
+    for i in range(3):
+        error[i] = p_d[i] - p[i]
+    rot = np.empty(3)
+    rotation_log(E, rot)
+    vel, acc = np.empty(6), np.empty(6)
+    for i in range(3):
+        error[3 + i] = rot[i]
+        vel[i], vel[3 + i] = v_d[i], w_d[i]
+        acc[i], acc[3 + i] = a_d[i], al_d[i]
+    tau, metric = impedance_torque(J, M, nle, q, dq, error, vel, acc, K, zeta, Kn, Dn, posture,
+                                   damping)  # fmt: skip
+    task_metric[:, :] = metric
+    return tau
+
+
+@njit(cache=True)
 def _barrier_row(J, dJ, dq, ncols, px, py, pz, nx, ny, nz, v_obs, a_obs, dist, margin, k1, k2,
                  G, row):  # fmt: skip
     """Row `row` of G (its first ncols columns; the rest zeroed) and the lower bound of
@@ -408,6 +470,10 @@ def warm_up() -> None:
     z6, z7 = np.zeros(6), np.zeros(7)
     J, M = np.eye(6, 7), np.eye(7)
     impedance_torque(J, M, z7, z7, z7, z6, z6, z6, z6, 1.0, 1.0, 1.0, z7, 1e-4)
+    z3, quat = np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])
+    impedance_step(J, M, z7, z7, z7, z3, np.eye(3), z3, quat, z3, z3, z3, z3, z6, 1.0, 1.0, 1.0,
+                   z7, 1e-4, z6.copy(), M.copy())  # fmt: skip
+    rotation_log(np.eye(3), z3.copy())
     pts = np.zeros((1, 3))
     idx = np.zeros(1, dtype=np.int64)
     distance_rows(J, J, z7, idx, pts, pts, pts, pts, np.zeros(1), 0.0, 1.0, 1.0)

@@ -75,18 +75,6 @@ def quat_to_matrix(q: ArrayLike) -> Array:
     )
 
 
-def quat_to_matrix_single(q: np.ndarray) -> Array:
-    """Rotation matrix of ONE unit quaternion (w,x,y,z): the cheap form for the 1 kHz loop."""
-    w, x, y, z = q.tolist()
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
 def matrix_to_quat(R: ArrayLike) -> Array:
     """Unit quaternion (..., 4) with w >= 0 of rotation matrices (..., 3, 3)."""
     R = np.asarray(R, dtype=float)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controller.kernels import all_finite, valid_obstacles
+from controller.kernels import all_finite, rotation_log, valid_obstacles
 
 BAD = (np.nan, np.inf, -np.inf)
 
@@ -33,3 +33,25 @@ def test_valid_obstacles_is_the_feeds_five_numpy_checks():
         expected = bool(np.isfinite(p).all() and np.isfinite(v).all() and np.isfinite(a).all()
                         and (r > 0).all() and np.isfinite(r).all())  # fmt: skip
         assert valid_obstacles(p, v, a, r) == expected, trial
+
+
+def test_rotation_log_is_pinocchios_log3():
+    """The impedance kernel's rotation error is pinocchio.log3, at angles from 1e-9 rad to
+    within 1e-9 of pi (both of the kernel's branches and the switch between them)."""
+    import pinocchio as pin
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(4)
+    angles = np.concatenate([10.0 ** rng.uniform(-9, 0, 200), rng.uniform(0, np.pi, 300),
+                             np.pi - 10.0 ** rng.uniform(-9, -1, 200)])  # fmt: skip
+    out = np.zeros(3)
+    for angle in angles:
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        R = Rotation.from_rotvec(angle * axis).as_matrix()
+        rotation_log(R, out)
+        want = pin.log3(R)
+        if angle > np.pi - 1e-6:  # +-axis: the same rotation
+            assert min(np.linalg.norm(out - want), np.linalg.norm(out + want)) < 1e-6
+        else:
+            np.testing.assert_allclose(out, want, atol=1e-9)
