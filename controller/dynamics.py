@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from controller.kernels import symmetric_from_upper
 from controller.robot_model import PandaModel
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -26,7 +27,11 @@ class RobotDynamics:
         self.J_tcp = np.zeros((6, self.model.nv))
         self.J_world = np.zeros((6, self.model.nv))
         self.dJ_world = np.zeros((6, self.model.nv))
-        self._lower = np.tril_indices(self.model.nv, -1)  # Pinocchio fills M's upper triangle
+        # views of Pinocchio's own memory, which its algorithms fill in place: read each step
+        # without the bindings' accessors
+        data = self.data
+        self._M_upper, self._nle, self._J, self._dJ = data.M, data.nle, data.J, data.dJ
+        self._tcp = data.oMf[panda.tcp_frame_id]
 
     def update(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Mass matrix, nonlinear effects C(q,dq) dq + g(q), placements and Jacobians at (q, dq)."""
@@ -36,16 +41,16 @@ class RobotDynamics:
         pin.computeAllTerms(model, data, self.q, self.dq)  # M, nle, placements, data.J
         pin.computeJointJacobiansTimeVariation(model, data, self.q, self.dq)  # data.dJ
         pin.updateFramePlacements(model, data)
-        M = data.M.copy()
-        M[self._lower] = M.T[self._lower]
+        M = np.empty((model.nv, model.nv))
+        symmetric_from_upper(self._M_upper, M)  # Pinocchio fills M's upper triangle
         self.M = M
-        self.nle = data.nle.copy()
-        oMf = data.oMf[self.panda.tcp_frame_id]
-        self.tcp_position = oMf.translation.copy()
-        self.tcp_rotation = oMf.rotation.copy()
+        self.nle = self._nle.copy()
+        tcp = self._tcp
+        self.tcp_position = tcp.translation.copy()
+        self.tcp_rotation = tcp.rotation.copy()
         self.J_tcp = pin.getFrameJacobian(model, data, self.panda.tcp_frame_id, LWA)
-        self.J_world = data.J.copy()  # world-frame joint Jacobians (spatial, at the origin)
-        self.dJ_world = data.dJ.copy()
+        self.J_world = self._J.copy()  # world-frame joint Jacobians (spatial, at the origin)
+        self.dJ_world = self._dJ.copy()
 
     def frame_placement(self, frame_id: int) -> pin.SE3:
         return self.data.oMf[frame_id]

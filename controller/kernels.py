@@ -440,6 +440,17 @@ def any_above(z, start, stop, threshold):
 
 
 @njit(cache=True)
+def symmetric_from_upper(upper, out):
+    """out = the symmetric matrix whose upper triangle (diagonal included) is `upper`'s
+    (Pinocchio fills only the mass matrix's upper triangle)."""
+    n = upper.shape[0]
+    for i in range(n):
+        for k in range(i, n):
+            out[i, k] = upper[i, k]
+            out[k, i] = upper[i, k]
+
+
+@njit(cache=True)
 def all_finite(a):
     """np.isfinite(a).all() for an array of any shape: 0.4 us against numpy's 2.4 (7 numbers)."""
     for v in a.flat:  # noqa: SIM110 (a loop, not all() of a generator: numba compiles loops)
@@ -495,6 +506,7 @@ def warm_up() -> None:
     settle_box(z7.copy(), z7.copy())
     qp_objective_into(M, M, 1.0, z7, M.copy(), z7.copy())
     any_above(z7, 0, 7, 1.0)
+    symmetric_from_upper(np.asfortranarray(M), M.copy())  # Pinocchio's data.M is column-major
     all_finite(z7)
     all_finite(pts)
     valid_obstacles(pts, pts, pts, np.ones(1))

@@ -91,6 +91,8 @@ class LinkDistances:
         self._unique_frames, self._frame_index = np.unique(self.frame_ids, return_inverse=True)
         self._unique_frame_list = [int(f) for f in self._unique_frames]
         self._frame_poses = np.zeros((len(self._unique_frames), 4, 4))
+        self._data: object = None  # the Pinocchio Data whose placements `_frames` refers to
+        self._frames: list = []
 
     @property
     def capsule_rotation(self) -> np.ndarray:
@@ -99,9 +101,12 @@ class LinkDistances:
 
     def place(self, dyn: RobotDynamics) -> None:
         """World endpoints of every capsule for the configuration in `dyn`."""
-        H, oMf = self._frame_poses, dyn.data.oMf
-        for j, fid in enumerate(self._unique_frame_list):
-            H[j] = oMf[fid].homogeneous
+        if dyn.data is not self._data:  # the frames' placements, held as Pinocchio updates them
+            self._data = dyn.data
+            self._frames = [dyn.data.oMf[f] for f in self._unique_frame_list]
+        H = self._frame_poses
+        for j, placement in enumerate(self._frames):
+            H[j] = placement.homogeneous
         self.a_world, self.b_world, self._cap_rotation = capsule_ends(
             H, self._frame_index, self.a_local, self.b_local, self._local_rot
         )

@@ -29,6 +29,7 @@ from controller.spline_kernels import (
     cubic_spline_coefficients,
     first_nonfinite_row,
     lookahead_min,
+    pose_state,
     refine_projection,
     speed_caps,
     spline_arc_length,
@@ -413,38 +414,7 @@ class PosePath:
         piece's end polynomial is extrapolated, which the timing uses if it overshoots a stop.
         """
         i = self._interval(s, piece)
-        x = s - self._brk[i]
-        x2 = x * x
-        B = np.array(
-            ((x2 * x, x2, x, 1.0), (3.0 * x2, 2.0 * x, 1.0, 0.0), (6.0 * x, 2.0, 0.0, 0.0))
-        )
-        (px, py, pz, qw, qx, qy, qz), d1, d2 = (B @ self._coef[i]).tolist()
-        dpx, dpy, dpz, aw, ax, ay, az = d1
-        ddpx, ddpy, ddpz, bw, bx, by, bz = d2
-        n2 = qw * qw + qx * qx + qy * qy + qz * qz
-        inv = 1.0 / math.sqrt(n2)
-        g = 2.0 / n2
-        # omega_s = 2 vec(Q' * conj(Q)) / |Q|^2
-        wx = g * (qw * ax - aw * qx - (ay * qz - az * qy))
-        wy = g * (qw * ay - aw * qy - (az * qx - ax * qz))
-        wz = g * (qw * az - aw * qz - (ax * qy - ay * qx))
-        k = g * (qw * aw + qx * ax + qy * ay + qz * az)
-        # omega_s' = 2 vec(Q'' * conj(Q)) / |Q|^2 - 2 (Q . Q') / |Q|^2 omega_s
-        vx = g * (qw * bx - bw * qx - (by * qz - bz * qy)) - k * wx
-        vy = g * (qw * by - bw * qy - (bz * qx - bx * qz)) - k * wy
-        vz = g * (qw * bz - bw * qz - (bx * qy - by * qx)) - k * wz
-        sd, sdd = s_dot, s_ddot
-        sd2 = sd * sd
-        out = np.array(
-            (
-                px, py, pz,
-                qw * inv, qx * inv, qy * inv, qz * inv,
-                dpx * sd, dpy * sd, dpz * sd,
-                wx * sd, wy * sd, wz * sd,
-                dpx * sdd + ddpx * sd2, dpy * sdd + ddpy * sd2, dpz * sdd + ddpz * sd2,
-                wx * sdd + vx * sd2, wy * sdd + vy * sd2, wz * sdd + vz * sd2,
-            )
-        )  # fmt: skip
+        out = pose_state(self._coef, i, s - self._brk[i], s_dot, s_ddot)
         return out[0:3], out[3:7], out[7:10], out[10:13], out[13:16], out[16:19]
 
     def tangent(self, s: float) -> Array:

@@ -48,6 +48,36 @@ def _angular(v, w, dw):
 
 
 @njit(cache=True)
+def pose_state(coef, i, x, sd, sdd):
+    """PosePath.evaluate's 19 numbers in interval i (coef: (m, 4, 7), highest power first) at
+    offset x, for s_dot = sd and s_ddot = sdd: position, unit quaternion, linear and angular
+    velocity, linear and angular acceleration (p' sd, omega_s sd, p' sdd + p'' sd^2, omega_s
+    sdd + omega_s' sd^2)."""
+    x2 = x * x
+    x3 = x2 * x
+    v = np.empty((3, 7))
+    for d in range(7):
+        c0, c1, c2, c3 = coef[i, 0, d], coef[i, 1, d], coef[i, 2, d], coef[i, 3, d]
+        v[0, d] = x3 * c0 + x2 * c1 + x * c2 + c3
+        v[1, d] = 3.0 * x2 * c0 + 2.0 * x * c1 + c2
+        v[2, d] = 6.0 * x * c0 + 2.0 * c1
+    w, dw = np.empty(3), np.empty(3)
+    n2 = _angular(v, w, dw)
+    inv = 1.0 / math.sqrt(n2)
+    sd2 = sd * sd
+    out = np.empty(19)
+    for k in range(3):
+        out[k] = v[0, k]
+        out[7 + k] = v[1, k] * sd
+        out[10 + k] = w[k] * sd
+        out[13 + k] = v[1, k] * sdd + v[2, k] * sd2
+        out[16 + k] = w[k] * sdd + dw[k] * sd2
+    for k in range(4):
+        out[3 + k] = v[0, 3 + k] * inv
+    return out
+
+
+@njit(cache=True)
 def spline_arc_length(x, c, gauss_x, gauss_w, rho):
     """The spline's own scaled arc length at its knots x (m + 1,): the integral of
     sqrt(|p'|^2 + rho^2 |omega_s|^2) over each interval by Gauss-Legendre quadrature."""
@@ -439,6 +469,7 @@ def warm_up() -> None:
     coef = np.ascontiguousarray(c.transpose(1, 0, 2))
     coef.flags.writeable = False  # as a PosePath holds it (numba types read-only arrays apart)
     spline_poses(np.zeros(1), np.ones(1), np.zeros(1), np.array([[0, 1]]), coef)
+    pose_state(coef, 0, 0.0, 0.0, 0.0)
     line = coef.copy()
     line[0, 2, 0] = 1.0  # p_x = s: a unit tangent
     line.flags.writeable = False
