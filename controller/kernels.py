@@ -11,22 +11,120 @@ from numba import njit
 
 
 @njit(cache=True)
+def _cholesky(A, L):
+    """L (lower) with L L^T = A, A symmetric positive definite (n, n)."""
+    n = A.shape[0]
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        d = np.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / d
+        for i in range(j):
+            L[i, j] = 0.0
+
+
+@njit(cache=True)
+def _cholesky_solve(L, B):
+    """B <- A^-1 B in place, L L^T = A (columns of B solved one by one)."""
+    n = L.shape[0]
+    for c in range(B.shape[1]):
+        for i in range(n):  # L y = b
+            s = B[i, c]
+            for k in range(i):
+                s -= L[i, k] * B[k, c]
+            B[i, c] = s / L[i, i]
+        for i in range(n - 1, -1, -1):  # L^T x = y
+            s = B[i, c]
+            for k in range(i + 1, n):
+                s -= L[k, i] * B[k, c]
+            B[i, c] = s / L[i, i]
+
+
+@njit(cache=True)
 def impedance_torque(J, M, nle, q, dq, e, v_d, a_d, K, zeta, Kn, Dn, posture, damping):
     """tau = J^T (K e + D (v_d - v) + Lambda a_d) + N^T tau_posture + nle (docs/design.md 5).
 
     Lambda = (J M^-1 J^T + damping I)^-1, N^T = I - J^T Lambda J M^-1, and per task axis
     D = 2 zeta sqrt(K Lambda_ii): critically damped for the arm's own task-space inertia.
-    Returns (tau, J^T Lambda J).
+    M^-1 J^T and Lambda come from Cholesky factors (M and J M^-1 J^T + damping I are positive
+    definite), in loops: no temporaries for 7 x 7 algebra. Returns (tau, J^T Lambda J).
     """
-    Minv = np.linalg.inv(M)
-    JMinv = J @ Minv
-    Lambda = np.linalg.inv(JMinv @ J.T + damping * np.eye(6))
-    D = 2.0 * zeta * np.sqrt(K * np.diag(Lambda))
-    v = J @ dq
-    wrench = K * e + D * (v_d - v) + Lambda @ a_d
-    tau_posture = Kn * (posture - q) - Dn * dq
-    tau_null = tau_posture - J.T @ (Lambda @ (JMinv @ tau_posture))
-    return J.T @ wrench + tau_null + nle, J.T @ Lambda @ J
+    m, n = J.shape
+    L = np.empty((n, n))
+    _cholesky(M, L)
+    X = np.empty((n, m))  # M^-1 J^T; X^T = J M^-1
+    for i in range(n):
+        for a in range(m):
+            X[i, a] = J[a, i]
+    _cholesky_solve(L, X)
+    A = np.empty((m, m))  # J M^-1 J^T + damping I
+    for a in range(m):
+        for b in range(m):
+            s = 0.0
+            for i in range(n):
+                s += J[a, i] * X[i, b]
+            A[a, b] = s
+        A[a, a] += damping
+    La = np.empty((m, m))
+    _cholesky(A, La)
+    Lam = np.zeros((m, m))
+    for a in range(m):
+        Lam[a, a] = 1.0
+    _cholesky_solve(La, Lam)
+    # the task-space wrench
+    w = np.empty(m)
+    for a in range(m):
+        v = 0.0
+        for i in range(n):
+            v += J[a, i] * dq[i]
+        la = 0.0
+        for b in range(m):
+            la += Lam[a, b] * a_d[b]
+        D = 2.0 * zeta * np.sqrt(K[a] * Lam[a, a])
+        w[a] = K[a] * e[a] + D * (v_d[a] - v) + la
+    # the posture spring in the null space: tau_p - J^T Lambda (J M^-1 tau_p)
+    tp = np.empty(n)
+    for i in range(n):
+        tp[i] = Kn * (posture[i] - q[i]) - Dn * dq[i]
+    y = np.empty(m)
+    for a in range(m):
+        s = 0.0
+        for i in range(n):
+            s += X[i, a] * tp[i]
+        y[a] = s
+    ly = np.empty(m)
+    for a in range(m):
+        s = 0.0
+        for b in range(m):
+            s += Lam[a, b] * y[b]
+        ly[a] = s
+    tau = np.empty(n)
+    for i in range(n):
+        s = nle[i] + tp[i]
+        for a in range(m):
+            s += J[a, i] * (w[a] - ly[a])
+        tau[i] = s
+    LJ = np.empty((m, n))  # Lambda J
+    for a in range(m):
+        for i in range(n):
+            s = 0.0
+            for b in range(m):
+                s += Lam[a, b] * J[b, i]
+            LJ[a, i] = s
+    metric = np.empty((n, n))  # J^T Lambda J
+    for i in range(n):
+        for k in range(n):
+            s = 0.0
+            for a in range(m):
+                s += J[a, i] * LJ[a, k]
+            metric[i, k] = s
+    return tau, metric
 
 
 @njit(cache=True)
@@ -343,6 +441,16 @@ def pair_geometry(a, b, cap_radius, centre, obs_radius, caps, obst):
 
 
 @njit(cache=True)
+def near_pairs(a, b, cap_radius, centre, obs_radius, influence, max_pairs, per_obstacle):
+    """broad_phase's pairs and their pair_geometry in one call: (capsule, obstacle, distance,
+    link point, normal), closest first."""
+    caps, obst, _ = broad_phase(a, b, cap_radius, centre, obs_radius, influence, max_pairs,
+                                per_obstacle)  # fmt: skip
+    dist, point, normal = pair_geometry(a, b, cap_radius, centre, obs_radius, caps, obst)
+    return caps, obst, dist, point, normal
+
+
+@njit(cache=True)
 def table_distances(a, b, caps, radius, height, point, dist):
     """Each listed capsule's height above the plane z = height (a, b, radius: all capsules;
     caps: the listed ones): the lower end of its axis (into `point`) and
@@ -495,6 +603,7 @@ def warm_up() -> None:
     a, b = np.zeros((2, 3)), np.ones((2, 3))
     broad_phase(a, b, np.ones(2), pts, np.ones(1), 0.1, 4, 2)
     pair_geometry(a, b, np.ones(2), pts, np.ones(1), idx, idx)
+    near_pairs(a, b, np.ones(2), pts, np.ones(1), 0.1, 4, 2)
     capsule_ends(np.zeros((1, 4, 4)), idx, pts, pts, np.zeros((1, 3, 3)))
     table_distances(a, b, idx, np.ones(1), 0.0, pts, np.zeros(1))
     C, lo, hi = np.zeros((9, 7)), np.zeros(9), np.zeros(9)

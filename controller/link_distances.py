@@ -18,7 +18,7 @@ import numpy as np
 
 from controller.dynamics import RobotDynamics
 from controller.interface import ObstacleState
-from controller.kernels import broad_phase, capsule_ends, pair_geometry
+from controller.kernels import capsule_ends, near_pairs
 from controller.robot_config import Capsule
 from controller.robot_model import PandaModel
 
@@ -139,15 +139,12 @@ class LinkDistances:
             return DistancePairs(
                 e.astype(int), e.astype(int), e, np.zeros((0, 3)), np.zeros((0, 3)), np.inf
             )
-        caps, obst, exact = broad_phase(
+        caps, obst, dist, link_pt, normal = near_pairs(
             self.a_world, self.b_world, self.radius, obs.position, obs.radius,
             influence, max_pairs, len(self.radius) if per_obstacle is None else per_obstacle,
         )  # fmt: skip
-        dist, link_pt, normal = pair_geometry(
-            self.a_world, self.b_world, self.radius, obs.position, obs.radius, caps, obst
-        )
-        if exact[0] <= TOUCHING:  # closest first: some pair overlaps
-            self._signed_distances(obs, caps, obst, exact, dist, link_pt)
+        if dist[0] <= TOUCHING:  # closest first: some pair overlaps
+            self._signed_distances(obs, caps, obst, dist.copy(), dist, link_pt)
             smallest = float(dist.min())
         else:
             smallest = float(dist[0])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controller.kernels import all_finite, rotation_log, valid_obstacles
+from controller.kernels import all_finite, impedance_torque, rotation_log, valid_obstacles
 
 BAD = (np.nan, np.inf, -np.inf)
 
@@ -55,3 +55,27 @@ def test_rotation_log_is_pinocchios_log3():
             assert min(np.linalg.norm(out - want), np.linalg.norm(out + want)) < 1e-6
         else:
             np.testing.assert_allclose(out, want, atol=1e-9)
+
+
+def test_impedance_torque_is_the_documented_formula():
+    """The loop-and-Cholesky kernel against the formula in numpy (matrix inverses), on random
+    positive definite mass matrices and Jacobians."""
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        A = rng.normal(size=(7, 7))
+        M = A @ A.T + 0.5 * np.eye(7)
+        J = rng.normal(size=(6, 7))
+        nle, q, dq, posture = (rng.normal(size=7) for _ in range(4))
+        e, v_d, a_d = (rng.normal(size=6) for _ in range(3))
+        K = rng.uniform(10.0, 2000.0, 6)
+        zeta, Kn, Dn, damping = 1.0, 10.0, 6.3, 1e-4
+        tau, metric = impedance_torque(J, M, nle, q, dq, e, v_d, a_d, K, zeta, Kn, Dn, posture,
+                                       damping)  # fmt: skip
+        Minv = np.linalg.inv(M)
+        Lam = np.linalg.inv(J @ Minv @ J.T + damping * np.eye(6))
+        D = 2.0 * zeta * np.sqrt(K * np.diag(Lam))
+        wrench = K * e + D * (v_d - J @ dq) + Lam @ a_d
+        tp = Kn * (posture - q) - Dn * dq
+        want = J.T @ wrench + tp - J.T @ Lam @ J @ Minv @ tp + nle
+        np.testing.assert_allclose(tau, want, rtol=1e-9, atol=1e-9 * np.abs(want).max())
+        np.testing.assert_allclose(metric, J.T @ Lam @ J, rtol=1e-9, atol=1e-9)
