@@ -163,7 +163,7 @@ class SafetyQP:
             status, iterations = self.strict.status, self.strict.iterations
             if ok:
                 return QPSolution(True, dyn.M @ ddq + dyn.nle, ddq, status, iterations,
-                                  self._obstacle_binds(self.strict.qp))  # fmt: skip
+                                  self._obstacle_binds(self.strict))  # fmt: skip
         main = self.main
         soft = [self._distance_rows, self._table_rows]
         if infeasible:  # the contradictory rows stay hard
@@ -179,11 +179,11 @@ class SafetyQP:
                 iterations += self.strict.iterations
                 if ok_s:
                     return QPSolution(True, dyn.M @ ddq_s + dyn.nle, ddq_s, self.strict.status,
-                                      iterations, self._obstacle_binds(self.strict.qp))  # fmt: skip
+                                      iterations, self._obstacle_binds(self.strict))  # fmt: skip
             self._episode = not strict
             return QPSolution(strict, dyn.M @ ddq + dyn.nle, ddq,
                               (status or main.status) if strict else RELAXED, iterations,
-                              self._obstacle_binds(main.polish.qp), relaxed=not strict,
+                              self._obstacle_binds(main.polish), relaxed=not strict,
                               slack=slack)  # fmt: skip
         self._episode = False
         sol = QPSolution(False, np.full(self.nv, np.nan), ddq, status or main.status, iterations)
@@ -199,12 +199,12 @@ class SafetyQP:
             qp.H[:], qp.g[:] = H, g
         return qp.solve()
 
-    def _obstacle_binds(self, qp: object) -> bool:
+    def _obstacle_binds(self, qp: WarmQP) -> bool:
         """Whether an obstacle-distance row's multiplier in `qp`'s last answer is active."""
         rows = self._distance_rows
         if rows.stop <= rows.start:
             return False
-        return bool(any_above(qp.results.z, rows.start, rows.stop, ACTIVE_DUAL))
+        return bool(any_above(qp.z, rows.start, rows.stop, ACTIVE_DUAL))
 
     def _brake(self, ctx: StepContext) -> tuple[bool, np.ndarray]:
         """Damping, ddq = -c dq, as closely as the torque window allows (hard), in the M metric,

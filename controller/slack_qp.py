@@ -47,6 +47,8 @@ POLISH_GAP = 1e-6  # m/s^2 below step 1's violation: room for that iterate's res
 FALLBACK_ITERATIONS = 5  # the fallback QPs' iteration budget, times the strict QP's
 
 MAX_ITER = proxqp.QPSolverOutput.PROXQP_MAX_ITER_REACHED
+SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
+STATUS_NAMES = {v: v.name for v in proxqp.QPSolverOutput.__members__.values()}
 ALIGN = 64  # bytes: every array handed to ProxSuite starts on a cache line
 
 
@@ -104,21 +106,31 @@ class WarmQP:
         self.l_box = aligned_full(n, -INF)
         self.u_box = aligned_full(n, INF)
         self._warm = False  # the last solve succeeded: the next one starts from it
+        self._nan = np.full(n, np.nan)
+        self.x = self.z = self._info = None  # set by the first (cold) solve: _hold_results
         self.cold_starts = 0
         self.status, self.iterations = "", 0
+
+    def _hold_results(self) -> None:
+        """Views of ProxSuite's answer (x, z) and its info, which its solves fill in place:
+        read after each solve without the bindings' accessors (taken again after an init)."""
+        res = self.qp.results
+        self.x, self.z, self._info = res.x, res.z, res.info
 
     def solve(self) -> tuple[bool, np.ndarray]:
         """Solve the problem held in H, g, C, l, u, l_box, u_box: (solved with a finite
         answer, a copy of the answer). A warm start that fails is retried cold once."""
         qp = self.qp
-        ok, x = False, np.full(self.n, np.nan)
+        ok, x = False, self._nan
         iterations = 0
         if self._warm:
             qp.update(self.H, self.g, None, None, self.C, self.l, self.u, self.l_box, self.u_box,
                       update_preconditioner=False)  # fmt: skip
             qp.solve()
-            ok, x = finite_solution(qp)
-            iterations = int(qp.results.info.iter)
+            info = self._info
+            x = self.x.copy()
+            ok = info.status == SOLVED and all_finite(x)
+            iterations = info.iter
         if not ok:  # cold: a fresh init, also the one retry of a warm start that failed (stale
             # duals after a large change of the problem can stall ProxSuite). NB: ProxSuite 0.8
             # crashes if WARM_START_WITH_PREVIOUS_RESULT is set before the first solve after init.
@@ -126,15 +138,16 @@ class WarmQP:
             qp.settings.initial_guess = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
             qp.init(self.H, self.g, None, None, self.C, self.l, self.u, self.l_box, self.u_box)
             qp.solve()
+            self._hold_results()
             ok, x = finite_solution(qp)
-            iterations += int(qp.results.info.iter)
+            iterations += int(self._info.iter)
             qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-        info = qp.results.info
+        info = self._info
         if (not ok and self.feasible_is_enough and info.status == MAX_ITER
                 and info.pri_res <= FEASIBLE and all_finite(x)):  # fmt: skip
             ok = True
         self._warm = ok
-        self.status, self.iterations = info.status.name, iterations
+        self.status, self.iterations = STATUS_NAMES[info.status], int(iterations)
         return ok, x
 
 
@@ -224,4 +237,4 @@ def finite_solution(qp: proxqp.dense.QP) -> tuple[bool, np.ndarray]:
     a view of ProxSuite's own memory)."""
     res = qp.results
     x = np.array(res.x)
-    return res.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED and all_finite(x), x
+    return res.info.status == SOLVED and all_finite(x), x
