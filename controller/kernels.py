@@ -47,6 +47,17 @@ def _cholesky_solve(L, B):
 
 
 @njit(cache=True)
+def _matmul(A, B, out):
+    """out = A B (A, B may be transposed views), in loops: no temporaries."""
+    for i in range(A.shape[0]):
+        for k in range(B.shape[1]):
+            s = 0.0
+            for j in range(A.shape[1]):
+                s += A[i, j] * B[j, k]
+            out[i, k] = s
+
+
+@njit(cache=True)
 def impedance_torque(J, M, nle, q, dq, e, v_d, a_d, K, zeta, Kn, Dn, posture, damping):
     """tau = J^T (K e + D (v_d - v) + Lambda a_d) + N^T tau_posture + nle (docs/design.md 5).
 
@@ -58,18 +69,11 @@ def impedance_torque(J, M, nle, q, dq, e, v_d, a_d, K, zeta, Kn, Dn, posture, da
     m, n = J.shape
     L = np.empty((n, n))
     _cholesky(M, L)
-    X = np.empty((n, m))  # M^-1 J^T; X^T = J M^-1
-    for i in range(n):
-        for a in range(m):
-            X[i, a] = J[a, i]
+    X = np.ascontiguousarray(J.T)  # M^-1 J^T once solved; X^T = J M^-1
     _cholesky_solve(L, X)
     A = np.empty((m, m))  # J M^-1 J^T + damping I
+    _matmul(J, X, A)
     for a in range(m):
-        for b in range(m):
-            s = 0.0
-            for i in range(n):
-                s += J[a, i] * X[i, b]
-            A[a, b] = s
         A[a, a] += damping
     La = np.empty((m, m))
     _cholesky(A, La)
@@ -92,38 +96,20 @@ def impedance_torque(J, M, nle, q, dq, e, v_d, a_d, K, zeta, Kn, Dn, posture, da
     tp = np.empty(n)
     for i in range(n):
         tp[i] = Kn * (posture[i] - q[i]) - Dn * dq[i]
-    y = np.empty(m)
-    for a in range(m):
-        s = 0.0
-        for i in range(n):
-            s += X[i, a] * tp[i]
-        y[a] = s
-    ly = np.empty(m)
-    for a in range(m):
-        s = 0.0
-        for b in range(m):
-            s += Lam[a, b] * y[b]
-        ly[a] = s
+    y = np.empty((m, 1))  # J M^-1 tau_p
+    _matmul(X.T, tp.reshape(n, 1), y)
+    ly = np.empty((m, 1))
+    _matmul(Lam, y, ly)
     tau = np.empty(n)
     for i in range(n):
         s = nle[i] + tp[i]
         for a in range(m):
-            s += J[a, i] * (w[a] - ly[a])
+            s += J[a, i] * (w[a] - ly[a, 0])
         tau[i] = s
     LJ = np.empty((m, n))  # Lambda J
-    for a in range(m):
-        for i in range(n):
-            s = 0.0
-            for b in range(m):
-                s += Lam[a, b] * J[b, i]
-            LJ[a, i] = s
+    _matmul(Lam, J, LJ)
     metric = np.empty((n, n))  # J^T Lambda J
-    for i in range(n):
-        for k in range(n):
-            s = 0.0
-            for a in range(m):
-                s += J[a, i] * LJ[a, k]
-            metric[i, k] = s
+    _matmul(J.T, LJ, metric)
     return tau, metric
 
 
@@ -268,11 +254,11 @@ def distance_rows_into(J, dJ, dq, joint_count, caps, obst, p, n, v_obs, a_obs, d
 
 
 @njit(cache=True)
-def qp_objective(M, task_metric, weight, tau_free):
-    """H = M + w J^T Lambda J and g = -H M^-1 tau_free (see controller.safety_qp)."""
-    H = M + weight * task_metric
-    ddq = np.linalg.solve(M, tau_free)
-    return H, -(H @ ddq)
+def _window(tau_max, step, tau_prev):
+    """One joint's reachable torques: |tau| <= tau_max and |tau - tau_prev| <= step, never
+    empty. Returns (lower, upper)."""
+    lo = max(-tau_max, tau_prev - step)
+    return lo, max(min(tau_max, tau_prev + step), lo)
 
 
 @njit(cache=True)
@@ -283,8 +269,7 @@ def torque_window(tau_max, step, tau_prev):
     lo = np.empty(n)
     hi = np.empty(n)
     for i in range(n):
-        lo[i] = max(-tau_max[i], tau_prev[i] - step)
-        hi[i] = max(min(tau_max[i], tau_prev[i] + step), lo[i])
+        lo[i], hi[i] = _window(tau_max[i], step, tau_prev[i])
     return lo, hi
 
 
@@ -494,8 +479,7 @@ def torque_rows_into(M, nle, tau_max, step, tau_prev, C, lo, hi, r):
     if r + n > C.shape[0]:
         return -1
     for i in range(n):
-        low = max(-tau_max[i], tau_prev[i] - step)
-        up = max(min(tau_max[i], tau_prev[i] + step), low)
+        low, up = _window(tau_max[i], step, tau_prev[i])
         for k in range(n):
             C[r + i, k] = M[i, k]
         lo[r + i] = low - nle[i]
@@ -525,7 +509,8 @@ def settle_box(l_box, u_box):
 
 @njit(cache=True)
 def qp_objective_into(M, task_metric, weight, tau_free, H, g):
-    """qp_objective written into H and g."""
+    """H = M + w J^T Lambda J and g = -H M^-1 tau_free (see controller.safety_qp), written
+    into H and g."""
     ddq = np.linalg.solve(M, tau_free)
     n = M.shape[0]
     for i in range(n):
@@ -596,7 +581,6 @@ def warm_up() -> None:
     pts = np.zeros((1, 3))
     idx = np.zeros(1, dtype=np.int64)
     distance_rows(J, J, z7, idx, pts, pts, pts, pts, np.zeros(1), 0.0, 1.0, 1.0)
-    qp_objective(M, M, 1.0, z7)
     torque_window(z7 + 1.0, 1.0, z7)
     limit_barrier_into(z7, z7, z7, z7, 1.0, 1.0, z7.copy(), z7.copy())
     velocity_barrier_into(z7, z7, 1.0, M, 1.0, z7.copy(), z7.copy())

@@ -144,7 +144,8 @@ class LinkDistances:
             influence, max_pairs, len(self.radius) if per_obstacle is None else per_obstacle,
         )  # fmt: skip
         if dist[0] <= TOUCHING:  # closest first: some pair overlaps
-            self._signed_distances(obs, caps, obst, dist.copy(), dist, link_pt)
+            overlapping = np.flatnonzero(dist <= TOUCHING)
+            self._signed_distances(obs, caps, obst, overlapping, dist, link_pt)
             smallest = float(dist.min())
         else:
             smallest = float(dist[0])
@@ -155,13 +156,15 @@ class LinkDistances:
                              smallest)  # fmt: skip
 
     def _signed_distances(self, obs: ObstacleState, caps: np.ndarray, obst: np.ndarray,
-                          exact: np.ndarray, dist: np.ndarray, link_pt: np.ndarray) -> None:
+                          overlapping: np.ndarray, dist: np.ndarray,
+                          link_pt: np.ndarray) -> None:  # fmt: skip
         """FCL's signed distance (penetration depth) and nearest link point, into `dist` and
-        `link_pt`, for the pairs whose shapes overlap; the normal stays the direction from the
-        sphere's centre to the capsule's axis, which FCL's degenerate nearest points lack."""
+        `link_pt`, for the `overlapping` pairs (indices into the pairs); the normal stays the
+        direction from the sphere's centre to the capsule's axis, which FCL's degenerate
+        nearest points lack."""
         spheres = self._place_spheres(obs)
         objects, placed = self._objects, self._placed
-        for j in np.flatnonzero(exact <= TOUCHING).tolist():
+        for j in overlapping.tolist():
             i = int(caps[j])
             cap = objects[i]
             if not placed[i]:  # FCL's capsule is along its z axis, centred at its origin

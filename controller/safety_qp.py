@@ -82,10 +82,9 @@ class SafetyQP:
         if any(kinds) and not all(kinds[kinds.index(True) :]):
             raise ValueError("safety QP: the barrier constraints must come last (one soft block)")
         self._boxes = [c for c in self.constraints if isinstance(c, BoxConstraint)]
+        named = ((ObstacleDistance, "distance"), (TableClearance, "table"), (TorqueLimit, "torque"))
         self._row_kinds = [
-            (c, "distance" if isinstance(c, ObstacleDistance) else "table"
-             if isinstance(c, TableClearance) else "torque" if isinstance(c, TorqueLimit)
-             else "")
+            (c, next((name for kind, name in named if isinstance(c, kind)), ""))
             for c in self.constraints if not isinstance(c, BoxConstraint)
         ]  # fmt: skip
         self._rows_used = 0  # rows [0, _rows_used) hold last step's constraints; the rest are free

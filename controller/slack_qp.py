@@ -117,6 +117,11 @@ class WarmQP:
         res = self.qp.results
         self.x, self.z, self._info = res.x, res.z, res.info
 
+    def _answer(self) -> tuple[bool, np.ndarray]:
+        """(whether ProxSuite solved the problem with a finite answer, a copy of the answer)."""
+        x = self.x.copy()
+        return self._info.status == SOLVED and all_finite(x), x
+
     def solve(self) -> tuple[bool, np.ndarray]:
         """Solve the problem held in H, g, C, l, u, l_box, u_box: (solved with a finite
         answer, a copy of the answer). A warm start that fails is retried cold once."""
@@ -127,10 +132,8 @@ class WarmQP:
             qp.update(self.H, self.g, None, None, self.C, self.l, self.u, self.l_box, self.u_box,
                       update_preconditioner=False)  # fmt: skip
             qp.solve()
-            info = self._info
-            x = self.x.copy()
-            ok = info.status == SOLVED and all_finite(x)
-            iterations = info.iter
+            ok, x = self._answer()
+            iterations = self._info.iter
         if not ok:  # cold: a fresh init, also the one retry of a warm start that failed (stale
             # duals after a large change of the problem can stall ProxSuite). NB: ProxSuite 0.8
             # crashes if WARM_START_WITH_PREVIOUS_RESULT is set before the first solve after init.
@@ -139,7 +142,7 @@ class WarmQP:
             qp.init(self.H, self.g, None, None, self.C, self.l, self.u, self.l_box, self.u_box)
             qp.solve()
             self._hold_results()
-            ok, x = finite_solution(qp)
+            ok, x = self._answer()
             iterations += int(self._info.iter)
             qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         info = self._info
@@ -230,11 +233,3 @@ class SlackQP:
         self.iterations += p.iterations
         ddq = y if ok2 else x[:nv]  # step 1's answer satisfies the same rows
         return True, ddq, float(np.max(s)) if k else 0.0
-
-
-def finite_solution(qp: proxqp.dense.QP) -> tuple[bool, np.ndarray]:
-    """(whether ProxSuite solved `qp` with a finite solution, a copy of that solution: res.x is
-    a view of ProxSuite's own memory)."""
-    res = qp.results
-    x = np.array(res.x)
-    return res.info.status == SOLVED and all_finite(x), x
