@@ -1,16 +1,22 @@
-"""Time a full replan of the geodesic planner on the pour model, against the published approach.
+"""Time the geodesic re-plans of the pour model as the scenarios run them, against the published
+approach.
 
     python bench/planner.py [--replans 1000] [--baseline-replans 20] [--json FILE]
 
-One replan = move 1 to 4 obstacles (spheres circling through the demonstrations), re-weight the
-cached graph, search, smooth and decode 200 poses, as the scenarios' re-plans do; timed on one
-half-plane's graph and, as further figures, with the mirror graph searched too (GeodesicPlanner's
-`mirror`) and with the refinement of the smoothed curve (planner.curve_refine) that queries do
-by default. The baseline,
-measured in the same run, is the published reference code's approach: a networkx graph with the
-same weights, deep-copied per query, re-weighted edge by edge, and networkx Dijkstra; it shares
-our smoothing and decoding.
-Goal: p99 <= 1 ms on one core, speed-up >= 100.
+The re-plan (`replan_ms_*`): controller.replanner.Replanner.replan on the planner a geodesic
+scenario builds (sim.geodesic_setup: both half-planes' graphs, PATH_SAMPLES poses, the curve's
+refinement on), with the scenarios' re-plan settings, 1 to 4 spheres (5 cm) circling through the
+demonstrations at about 0.1 m/s: each re-plan inflates them, plans with the hard keep-out (the
+soft metric where that walls the goal off), refines, and joins the new path onto the one it
+replaces; the command moves on by a hundredth of the path between re-plans, along each
+demonstration's motion from its first pose to its last in turn. Every re-plan plans (the
+scenarios' `keep_clear` check, which keeps a clear path without planning, is off). Further
+figures: one query on one half-plane's graph without the refinement (200 poses, 1-4 spheres of
+the metric alone, no keep-out), the same on both graphs, and refined. The baseline, measured in
+the same run, is the published reference code's approach: a networkx graph with the same
+weights, deep-copied per query, re-weighted edge by edge, and networkx Dijkstra (its search
+alone: no smoothing or decoding is timed for it).
+Goals: re-plan p99 <= 2 ms (1 ms: at the control rate) on one core, speed-up >= 1,000.
 """
 
 from __future__ import annotations
@@ -33,6 +39,9 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 import networkx as nx  # noqa: E402
 import numpy as np  # noqa: E402
 
+from controller.interface import ObstacleState  # noqa: E402
+from controller.replanner import Replanner, ReplanSettings  # noqa: E402
+from controller.robot_config import load_robot_config  # noqa: E402
 from model.checkpoint import load_checkpoint  # noqa: E402
 from model.dataset import load_dataset  # noqa: E402
 from planner.ambient import Sphere, ambient_factor  # noqa: E402
@@ -40,6 +49,7 @@ from planner.geodesic import GeodesicPlanner  # noqa: E402
 from planner.graph_search import warm_up  # noqa: E402
 from planner.latent_graph import LatentGraph  # noqa: E402
 from planner.numpy_vae import NumpyVAE  # noqa: E402
+from sim.geodesic_setup import PATH_SAMPLES  # noqa: E402
 
 PRETRAINED = Path(__file__).resolve().parents[1] / "model" / "pretrained"
 
@@ -76,6 +86,44 @@ def obstacle_tracks(demo_points: np.ndarray, k: int, n: int, rng) -> list[np.nda
     return tracks
 
 
+def scenario_replans(
+    planner: GeodesicPlanner, queries: list, tracks: list[np.ndarray], count: int
+) -> tuple[np.ndarray, dict]:
+    """(ms of each of `count` re-plans, the Replanner's counts): motions from each query's
+    start to its goal in turn, 1 to 4 of the tracks' spheres each (the tracks sampled 10 ms
+    apart), re-planned as the command moves on by a hundredth of the path each time."""
+    limits = load_robot_config(None).timing
+    settings = ReplanSettings(keep_clear=False)
+    times, counts, i, motion = [], {"hard": 0, "soft": 0, "failed": 0}, 0, 0
+    while len(times) < count:
+        start, goal = queries[motion % len(queries)]
+        k = 1 + motion % 4
+        motion += 1
+        replanner = Replanner(planner, goal, limits, settings)
+
+        def obstacles(i: int, k: int = k) -> ObstacleState:
+            at = np.array([tr[i % len(tr)] for tr in tracks[:k]])
+            ahead = np.array([tr[(i + 1) % len(tr)] for tr in tracks[:k]])
+            return ObstacleState(at, (ahead - at) / 0.01, np.zeros_like(at), np.full(k, 0.05))
+
+        replanner.path = replanner.first_path(start, obstacles(i))
+        s, step = 0.0, replanner.path.length / 100
+        while len(times) < count:
+            i += 1
+            s += step
+            t0 = time.perf_counter()
+            new = replanner.replan(s, 0.0, obstacles(i))
+            ms = 1e3 * (time.perf_counter() - t0)
+            if new is None and replanner.path.length - s < settings.finish:
+                break  # at the goal: the next motion
+            times.append(ms)
+            if new is not None:
+                replanner.path, s = new, 0.0
+        for key in counts:
+            counts[key] += getattr(replanner.stats, key)
+    return np.array(times), counts
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--replans", type=int, default=1000)
@@ -88,11 +136,12 @@ def main() -> None:
     t0 = time.perf_counter()
     graph = LatentGraph(vae, size=100)
     build_s = time.perf_counter() - t0
-    # the replan as the scenarios' re-plans do it: without the refinement of the curve
+    mirror = LatentGraph(vae, size=100, half=-1)
+    # the scenarios' planner (sim.geodesic_setup.skill_planner)
+    scenario = GeodesicPlanner(vae, graph, samples=PATH_SAMPLES, mirror=mirror)
     planner = GeodesicPlanner(vae, graph, samples=200, refine_iterations=0)
     refined = GeodesicPlanner(vae, graph, samples=200)  # the queries' default: refined
-    both = GeodesicPlanner(vae, graph, samples=200, mirror=LatentGraph(vae, size=100, half=-1),
-                           refine_iterations=0)  # fmt: skip
+    both = GeodesicPlanner(vae, graph, samples=200, mirror=mirror, refine_iterations=0)
     warm_up()
     rows = ds.demo_slices()
     rng = np.random.default_rng(0)
@@ -116,7 +165,10 @@ def main() -> None:
         p.set_obstacles([])
         return times
 
-    times = replan_times(planner)
+    scenario_replans(scenario, queries, tracks, 10)  # loads what the first re-plans compile
+    ms, counts = scenario_replans(scenario, queries, tracks, args.replans)
+    scenario.set_obstacles([])
+    ms_plain = 1e3 * replan_times(planner)
     ms_refined = 1e3 * replan_times(refined)  # with the curve's refinement
     ms_both = 1e3 * replan_times(both)  # both half-planes searched (the CLI's default)
 
@@ -129,7 +181,6 @@ def main() -> None:
         networkx_shortest(base, graph, spheres, graph.nearest_node(zs), graph.nearest_node(zg))
         base_times[i] = time.perf_counter() - t0
 
-    ms = 1e3 * times
     b50 = 1e3 * float(np.median(base_times))
     out = {
         "graph_build_s": build_s,
@@ -137,18 +188,29 @@ def main() -> None:
         "replan_ms_p50": float(np.percentile(ms, 50)),
         "replan_ms_p99": float(np.percentile(ms, 99)),
         "replan_ms_max": float(ms.max()),
+        "replans_hard": counts["hard"],
+        "replans_soft": counts["soft"],
+        "replans_failed": counts["failed"],
         "baseline_replans": args.baseline_replans,
         "baseline_ms_p50": b50,
         "speedup": b50 / float(np.percentile(ms, 50)),
+        "plain_replan_ms_p50": float(np.percentile(ms_plain, 50)),
+        "plain_replan_ms_p99": float(np.percentile(ms_plain, 99)),
         "both_halves_replan_ms_p50": float(np.percentile(ms_both, 50)),
         "both_halves_replan_ms_p99": float(np.percentile(ms_both, 99)),
         "refined_replan_ms_p50": float(np.percentile(ms_refined, 50)),
         "refined_replan_ms_p99": float(np.percentile(ms_refined, 99)),
     }
     print(f"planner, pour model, 100 x 100 graph built in {build_s:.2f} s; one core")
-    print(f"  replan (1-4 obstacles, re-weight, search, smooth, decode 200): p50 "
-          f"{out['replan_ms_p50']:.2f} ms  p99 {out['replan_ms_p99']:.2f} ms  max "
-          f"{out['replan_ms_max']:.2f} ms   (goal p99 <= 1 ms)")  # fmt: skip
+    print(
+        f"  re-plan as the scenarios run it (1-4 spheres, hard keep-out or soft, both halves, "
+        f"refined, joined): p50 {out['replan_ms_p50']:.2f} ms  p99 "
+        f"{out['replan_ms_p99']:.2f} ms  max {out['replan_ms_max']:.2f} ms   (goal p99 <= 2 ms;"
+        f" hard {counts['hard']}, soft {counts['soft']}, failed {counts['failed']})"
+    )
+    print(f"  one query, one half's graph, metric only, unrefined (re-weight, search, smooth, "
+          f"decode 200): p50 {out['plain_replan_ms_p50']:.2f} ms  p99 "
+          f"{out['plain_replan_ms_p99']:.2f} ms")  # fmt: skip
     print(
         f"  the same, searching both half-planes' graphs: p50 "
         f"{out['both_halves_replan_ms_p50']:.2f} ms  p99 {out['both_halves_replan_ms_p99']:.2f} ms"
@@ -157,8 +219,10 @@ def main() -> None:
         f"  the same with the curve's refinement (planner.curve_refine, 10 steps): p50 "
         f"{out['refined_replan_ms_p50']:.2f} ms  p99 {out['refined_replan_ms_p99']:.2f} ms"
     )
-    print(f"  baseline (networkx, deep copy per query, {args.baseline_replans} replans): p50 "
-          f"{b50:.1f} ms; speed-up {out['speedup']:.0f}x   (goal >= 100x)")  # fmt: skip
+    print(
+        f"  baseline (networkx, deep copy per query, {args.baseline_replans} replans): p50 "
+        f"{b50:.1f} ms; speed-up of the re-plan {out['speedup']:.0f}x   (goal >= 1,000x)"
+    )
     if args.json:
         with open(args.json, "w") as f:
             json.dump(out, f, indent=2)

@@ -9,6 +9,7 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from model.config_io import CONFIG_DIR, ConfigError, StrictModel, load_config
+from planner.geodesic import REFINE_ITERATIONS
 from sim.faults import Fault
 from sim.obstacle_motion import ObstacleSpec, ScriptedObstacles
 
@@ -93,8 +94,9 @@ class GeodesicPath(StrictModel):
     horizon: bool = True
     obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
     # steps of the geodesic's refinement (planner.curve_refine) in the scenario's plans and
-    # re-plans; 0: none, as by default: 10 steps doubled a pour re-plan (bench/planner.py)
-    refine_iterations: Annotated[int, Field(ge=0, le=100)] = 0
+    # re-plans, so that the path executed is the refined geodesic; 0: none, the graph's smoothed
+    # path (bench/planner.py times the re-plans either way)
+    refine_iterations: Annotated[int, Field(ge=0, le=100)] = REFINE_ITERATIONS
 
 
 class Replacement(StrictModel):
