@@ -3,7 +3,7 @@ approach.
 
     python bench/planner.py [--replans 1000] [--baseline-replans 20] [--json FILE]
 
-The re-plan (`replan_ms_*`): controller.replanner.Replanner.replan on the planner a geodesic
+The re-plan (`replan_ms_*`): replanning.replanner.Replanner.replan on the planner a geodesic
 scenario builds (sim.geodesic_setup: both half-planes' graphs, PATH_SAMPLES poses, the curve's
 refinement on), with the scenarios' re-plan settings, 1 to 4 spheres (5 cm) circling through the
 demonstrations at about 0.1 m/s: each re-plan inflates them, plans with the hard keep-out (the
@@ -40,7 +40,6 @@ import networkx as nx  # noqa: E402
 import numpy as np  # noqa: E402
 
 from controller.interface import ObstacleState  # noqa: E402
-from controller.replanner import Replanner, ReplanSettings  # noqa: E402
 from controller.robot_config import load_robot_config  # noqa: E402
 from model.checkpoint import load_checkpoint  # noqa: E402
 from model.dataset import load_dataset  # noqa: E402
@@ -49,6 +48,7 @@ from planner.geodesic import GeodesicPlanner  # noqa: E402
 from planner.graph_search import warm_up  # noqa: E402
 from planner.latent_graph import LatentGraph  # noqa: E402
 from planner.numpy_vae import NumpyVAE  # noqa: E402
+from replanning.replanner import Replanner, ReplanSettings  # noqa: E402
 from sim.geodesic_setup import PATH_SAMPLES  # noqa: E402
 
 PRETRAINED = Path(__file__).resolve().parents[1] / "model" / "pretrained"

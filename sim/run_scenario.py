@@ -18,11 +18,11 @@ from controller.interface import ObstacleState
 from controller.obstacle_feed import ObstacleFeed
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat, quat_angle, quat_to_matrix
-from controller.replan_loop import AsyncReplans, LockstepReplans, rate_while_moving
-from controller.replanner import Replanner, ReplanSettings
 from controller.robot_config import RobotConfig
 from controller.robot_model import PandaModel, build_panda_model
 from model.config_io import ConfigError
+from replanning.replan_loop import AsyncReplans, LockstepReplans, rate_while_moving
+from replanning.replanner import Replanner, ReplanSettings
 from sim.fault_report import fault_report
 from sim.faults import FaultInjector
 from sim.mujoco_robot import MujocoPanda
@@ -265,7 +265,7 @@ def _run(
             robot.step()
             if replans is not None and i > 0 and realtime:
                 # at the end of the cycle, reading or switching in an answer only if the time
-                # left in this millisecond allows (controller.replan_loop.READ_US, SWITCH_US)
+                # left in this millisecond allows (replanning.replan_loop.READ_US, SWITCH_US)
                 r0 = time.perf_counter()
                 left_us = dt * 1e6 - (r0 - c0) * 1e6 - TAIL_US
                 replans.step(i, ctrl, seen, budget_us=left_us)

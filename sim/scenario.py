@@ -90,7 +90,7 @@ class GeodesicPath(StrictModel):
     # every sphere is planned round; docs/safety.md, "Reaching the goal", weighs the two)
     plan_speed: Annotated[float, Field(gt=0)] | None = None
     # a moving sphere's keep-out holds only as far ahead as the arm gets before the sphere has
-    # moved by its planner radius, and only until it has (controller.replanner.ReplanSettings)
+    # moved by its planner radius, and only until it has (replanning.replanner.ReplanSettings)
     horizon: bool = True
     obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
     # steps of the geodesic's refinement (planner.curve_refine) in the scenario's plans and

@@ -102,7 +102,7 @@ def nominal_time(world: SkillWorld, start: np.ndarray, goal: np.ndarray) -> floa
     """Seconds the controller's path timing takes from `start` to `goal` without obstacles
     (the first path the run would follow, timed by the same Ruckig limits, no robot)."""
     from controller.path_timing import PathTiming
-    from controller.replanner import Replanner
+    from replanning.replanner import Replanner
 
     path = Replanner(world.planner, goal, world.cfg.timing).first_path(start, ObstacleState.empty())
     timing = PathTiming(world.cfg.timing, world.cfg.control_period)

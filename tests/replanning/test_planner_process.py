@@ -11,14 +11,14 @@ import time
 import numpy as np
 import pytest
 
-import controller.planner_process as planner_process
+import replanning.planner_process as planner_process
 from controller.controller import CartesianController
 from controller.interface import ObstacleState
-from controller.planner_process import PlannerProcess
 from controller.quaternion import quat_angle
-from controller.replan_loop import AsyncReplans
-from controller.replanner import Replanner, ReplanSettings
-from tests.controller.test_replanner import grasp, obstacle  # noqa: F401 (a fixture)
+from replanning.planner_process import PlannerProcess
+from replanning.replan_loop import AsyncReplans
+from replanning.replanner import Replanner, ReplanSettings
+from tests.replanning.test_replanner import grasp, obstacle  # noqa: F401 (a fixture)
 
 # every request re-plans (the tracked path is not kept while clear): these tests are about the
 # answers' way back, not about when to re-plan

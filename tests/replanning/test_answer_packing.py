@@ -1,12 +1,12 @@
-"""controller.answer_packing: a planner answer packed into floats comes back the same answer."""
+"""replanning.answer_packing: a planner answer packed into floats comes back the same answer."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from controller.answer_packing import PlanAnswer, pack_answer, unpack_answer
 from controller.pose_path import PosePath
+from replanning.answer_packing import PlanAnswer, pack_answer, unpack_answer
 from tests.controller.test_pose_path import LIM, example_path
 
 

@@ -9,7 +9,6 @@ import pytest
 
 from controller.interface import ObstacleState
 from controller.quaternion import quat_angle, quat_conjugate, quat_multiply, quat_to_rotvec
-from controller.replanner import Replanner, ReplanSettings, fade, rotation_between
 from controller.robot_config import load_robot_config
 from model.checkpoint import load_checkpoint
 from model.dataset import load_dataset
@@ -17,6 +16,7 @@ from planner.geodesic import GeodesicPlanner
 from planner.graph_search import warm_up
 from planner.latent_graph import LatentGraph
 from planner.numpy_vae import NumpyVAE
+from replanning.replanner import Replanner, ReplanSettings, fade, rotation_between
 from sim.model_cli import PRETRAINED_DIR
 
 
@@ -250,9 +250,9 @@ def test_a_keep_out_holding_the_start_is_shrunk_and_the_path_still_goes_round(gr
     from there used to be walled off, and the soft plan went straight through the sphere. The
     keep-out shrunk to leave the start out, the plan is hard and passes the sphere farther than
     the obstacle-free path does."""
-    from controller.replanner import END_GAP, leaving_ends
     from planner.ambient import Sphere
     from planner.latent_graph import CUT_FACTOR
+    from replanning.replanner import END_GAP, leaving_ends
 
     planner, start, goal, limits = grasp
     st = ReplanSettings()

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from controller.replan_loop import (
+from replanning.replan_loop import (
     MAX_DEFERRED,
     READ_US,
     AsyncReplans,

@@ -13,9 +13,9 @@ import numpy as np
 
 from controller.controller import CartesianController
 from controller.interface import ObstacleState
-from controller.planner_process import AnswerNote, PlanAnswer, PlannerProcess
-from controller.replanner import Replanner, ReplanStats
 from planner.geodesic import PlanningError
+from replanning.planner_process import AnswerNote, PlanAnswer, PlannerProcess
+from replanning.replanner import Replanner, ReplanStats
 
 # what reading an answer (copying its packed floats out and rebuilding its path) and switching
 # it in (projecting the command onto it) usually cost inside the loop, microseconds (measured on

@@ -3,7 +3,7 @@
 The control side writes a request (the id of the path it tracks, the command's arc length and
 speed on it, the obstacles' centres and radii) into a small shared control block and bumps a
 counter; the planner process, waiting on its own core, sees it, plans, packs its PlanAnswer
-into one flat float array (controller.answer_packing, some 60 kB) in one of two shared answer
+into one flat float array (replanning.answer_packing, some 60 kB) in one of two shared answer
 blocks, writes the answer's few numbers (its path id, the path it is based on, its start and
 join arc lengths) into the control block and bumps the answer counter, which the loop reads
 between control steps. Both blocks are mapped before the fork; at most one request is in flight.
@@ -13,7 +13,7 @@ answer goes into the other block.
 No system call on the control side: through a pipe, the request cost 117 us and the poll 17 us a
 step inside the loop (a wake-up of the other core on this VM), reading the answer from a socket
 160-200 us. The planner side joins each new geodesic onto the path the request names
-(controller.replanner), so an answer is usable as long as the command has not yet passed the join
+(replanning.replanner), so an answer is usable as long as the command has not yet passed the join
 pose; a later one is counted as late and dropped, and the controller keeps tracking the path it
 has. The process's death is seen by `check_alive` (a waitpid), which the loop calls now and then.
 """
@@ -33,10 +33,10 @@ from typing import NamedTuple
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from controller.answer_packing import PlanAnswer, pack_answer, unpack_answer
 from controller.interface import ObstacleState
 from controller.pose_path import PosePath
-from controller.replanner import Replanner
+from replanning.answer_packing import PlanAnswer, pack_answer, unpack_answer
+from replanning.replanner import Replanner
 
 
 class AnswerNote(NamedTuple):
@@ -50,7 +50,7 @@ class AnswerNote(NamedTuple):
     join_s: float
     piped: bool  # too large for a block: sent through the pipe
     size: int  # bytes in the block
-    packed: bool  # a PlanAnswer packed as floats (controller.answer_packing), else pickled
+    packed: bool  # a PlanAnswer packed as floats (replanning.answer_packing), else pickled
 
 
 ANSWER_BYTES = 2 << 20  # each of the two answer blocks (a 200-sample path packs into ~60 kB)
