@@ -5,17 +5,18 @@ approach.
 
 The re-plan (`replan_ms_*`): replanning.replanner.Replanner.replan on the planner a geodesic
 scenario builds (sim.geodesic_setup: both half-planes' graphs, PATH_SAMPLES poses, the curve's
-refinement on), with the scenarios' re-plan settings, 1 to 4 spheres (5 cm) circling through the
-demonstrations at about 0.1 m/s: each re-plan inflates them, plans with the hard keep-out (the
-soft metric where that walls the goal off), refines, and joins the new path onto the one it
-replaces; the command moves on by a hundredth of the path between re-plans, along each
-demonstration's motion from its first pose to its last in turn. Every re-plan plans (the
-scenarios' `keep_clear` check, which keeps a clear path without planning, is off). Further
-figures: one query on one half-plane's graph without the refinement (200 poses, 1-4 spheres of
-the metric alone, no keep-out), the same on both graphs, and refined. The baseline, measured in
-the same run, is the published reference code's approach: a networkx graph with the same
-weights, deep-copied per query, re-weighted edge by edge, and networkx Dijkstra (its search
-alone: no smoothing or decoding is timed for it).
+refinement as a scenario's `path` sets it by default: off), with the scenarios' re-plan
+settings, 1 to 4 spheres (5 cm) circling through the demonstrations at about 0.1 m/s: each
+re-plan inflates them, plans with the hard keep-out (the soft metric where that walls the goal
+off), and joins the new path onto the one it replaces; the command moves on by a hundredth of
+the path between re-plans, along each demonstration's motion from its first pose to its last
+in turn. Every re-plan plans (the scenarios' `keep_clear` check, which keeps a clear path
+without planning, is off). The same re-plans with the refinement on (`refined_replan_ms_*`, 10
+steps). Further figures: one query on one half-plane's graph without the refinement (200 poses,
+1-4 spheres of the metric alone, no keep-out), the same on both graphs, and refined. The
+baseline, measured in the same run, is the published reference code's approach: a networkx
+graph with the same weights, deep-copied per query, re-weighted edge by edge, and networkx
+Dijkstra (its search alone: no smoothing or decoding is timed for it).
 Goals: re-plan p99 <= 2 ms (1 ms: at the control rate) on one core, speed-up >= 1,000.
 """
 
@@ -50,6 +51,7 @@ from planner.latent_graph import LatentGraph  # noqa: E402
 from planner.numpy_vae import NumpyVAE  # noqa: E402
 from replanning.replanner import Replanner, ReplanSettings  # noqa: E402
 from sim.geodesic_setup import PATH_SAMPLES  # noqa: E402
+from sim.scenario import GeodesicPath  # noqa: E402
 
 PRETRAINED = Path(__file__).resolve().parents[1] / "model" / "pretrained"
 
@@ -137,8 +139,11 @@ def main() -> None:
     graph = LatentGraph(vae, size=100)
     build_s = time.perf_counter() - t0
     mirror = LatentGraph(vae, size=100, half=-1)
-    # the scenarios' planner (sim.geodesic_setup.skill_planner)
-    scenario = GeodesicPlanner(vae, graph, samples=PATH_SAMPLES, mirror=mirror)
+    # the scenarios' planner (sim.geodesic_setup.skill_planner), and the same refined
+    steps = GeodesicPath.model_fields["refine_iterations"].default
+    scenario = GeodesicPlanner(vae, graph, samples=PATH_SAMPLES, mirror=mirror,
+                               refine_iterations=steps)  # fmt: skip
+    scenario_refined = GeodesicPlanner(vae, graph, samples=PATH_SAMPLES, mirror=mirror)
     planner = GeodesicPlanner(vae, graph, samples=200, refine_iterations=0)
     refined = GeodesicPlanner(vae, graph, samples=200)  # the queries' default: refined
     both = GeodesicPlanner(vae, graph, samples=200, mirror=mirror, refine_iterations=0)
@@ -168,6 +173,9 @@ def main() -> None:
     scenario_replans(scenario, queries, tracks, 10)  # loads what the first re-plans compile
     ms, counts = scenario_replans(scenario, queries, tracks, args.replans)
     scenario.set_obstacles([])
+    scenario_replans(scenario_refined, queries, tracks, 10)
+    ms_scenario_refined = scenario_replans(scenario_refined, queries, tracks, args.replans)[0]
+    scenario_refined.set_obstacles([])
     ms_plain = 1e3 * replan_times(planner)
     ms_refined = 1e3 * replan_times(refined)  # with the curve's refinement
     ms_both = 1e3 * replan_times(both)  # both half-planes searched (the CLI's default)
@@ -194,19 +202,25 @@ def main() -> None:
         "baseline_replans": args.baseline_replans,
         "baseline_ms_p50": b50,
         "speedup": b50 / float(np.percentile(ms, 50)),
+        "refined_replan_ms_p50": float(np.percentile(ms_scenario_refined, 50)),
+        "refined_replan_ms_p99": float(np.percentile(ms_scenario_refined, 99)),
         "plain_replan_ms_p50": float(np.percentile(ms_plain, 50)),
         "plain_replan_ms_p99": float(np.percentile(ms_plain, 99)),
         "both_halves_replan_ms_p50": float(np.percentile(ms_both, 50)),
         "both_halves_replan_ms_p99": float(np.percentile(ms_both, 99)),
-        "refined_replan_ms_p50": float(np.percentile(ms_refined, 50)),
-        "refined_replan_ms_p99": float(np.percentile(ms_refined, 99)),
+        "plain_refined_replan_ms_p50": float(np.percentile(ms_refined, 50)),
+        "plain_refined_replan_ms_p99": float(np.percentile(ms_refined, 99)),
     }
     print(f"planner, pour model, 100 x 100 graph built in {build_s:.2f} s; one core")
     print(
         f"  re-plan as the scenarios run it (1-4 spheres, hard keep-out or soft, both halves, "
-        f"refined, joined): p50 {out['replan_ms_p50']:.2f} ms  p99 "
+        f"joined): p50 {out['replan_ms_p50']:.2f} ms  p99 "
         f"{out['replan_ms_p99']:.2f} ms  max {out['replan_ms_max']:.2f} ms   (goal p99 <= 2 ms;"
         f" hard {counts['hard']}, soft {counts['soft']}, failed {counts['failed']})"
+    )
+    print(
+        f"  the same with the curve's refinement (10 steps): p50 "
+        f"{out['refined_replan_ms_p50']:.2f} ms  p99 {out['refined_replan_ms_p99']:.2f} ms"
     )
     print(f"  one query, one half's graph, metric only, unrefined (re-weight, search, smooth, "
           f"decode 200): p50 {out['plain_replan_ms_p50']:.2f} ms  p99 "
@@ -216,8 +230,9 @@ def main() -> None:
         f"{out['both_halves_replan_ms_p50']:.2f} ms  p99 {out['both_halves_replan_ms_p99']:.2f} ms"
     )
     print(
-        f"  the same with the curve's refinement (planner.curve_refine, 10 steps): p50 "
-        f"{out['refined_replan_ms_p50']:.2f} ms  p99 {out['refined_replan_ms_p99']:.2f} ms"
+        f"  the same query refined (planner.curve_refine, 10 steps): p50 "
+        f"{out['plain_refined_replan_ms_p50']:.2f} ms  p99 "
+        f"{out['plain_refined_replan_ms_p99']:.2f} ms"
     )
     print(
         f"  baseline (networkx, deep copy per query, {args.baseline_replans} replans): p50 "

@@ -9,7 +9,6 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from model.config_io import CONFIG_DIR, ConfigError, StrictModel, load_config
-from planner.geodesic import REFINE_ITERATIONS
 from sim.faults import Fault
 from sim.obstacle_motion import ObstacleSpec, ScriptedObstacles
 
@@ -90,13 +89,13 @@ class GeodesicPath(StrictModel):
     # every sphere is planned round; docs/safety.md, "Reaching the goal", weighs the two)
     plan_speed: Annotated[float, Field(gt=0)] | None = None
     # a moving sphere's keep-out holds only as far ahead as the arm gets before the sphere has
-    # moved by its planner radius, and only until it has (replanning.replanner.ReplanSettings)
+    # moved by its planner radius, and only until it has (controller.replanner.ReplanSettings)
     horizon: bool = True
     obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
     # steps of the geodesic's refinement (planner.curve_refine) in the scenario's plans and
-    # re-plans, so that the path executed is the refined geodesic; 0: none, the graph's smoothed
-    # path (bench/planner.py times the re-plans either way)
-    refine_iterations: Annotated[int, Field(ge=0, le=100)] = REFINE_ITERATIONS
+    # re-plans; 0: none, as by default: with 10, fewer campaign runs came to the goal (the refined
+    # curves of consecutive re-plans differ more; docs/usage.md)
+    refine_iterations: Annotated[int, Field(ge=0, le=100)] = 0
 
 
 class Replacement(StrictModel):

@@ -12,7 +12,6 @@ import pytest
 from model.dataset import load_dataset
 from planner.geodesic import GeodesicPlanner
 from planner.latent_graph import LatentGraph
-from sim.scenario import GeodesicPath
 from tests.planner.conftest import PRETRAINED
 from tests.planner.fidelity import dtw_distances, total_rotation_deg
 
@@ -21,11 +20,7 @@ def fidelity(name: str, graph: LatentGraph, mirror: LatentGraph) -> np.ndarray:
     """Per demo of the shipped skill `name`: DTW position (m) and orientation (deg) distance of
     the geodesic and of the straight latent line, total rotation of the geodesic and the demo."""
     vae = graph.vae
-    # the curve the scenarios execute (both half-planes, refined by the scenarios' default
-    # steps), sampled twice as densely as their PATH_SAMPLES: the refined curve does not depend
-    # on the count, and 100 samples on a pour motion add ~1 mm of spacing to the DTW mean
     planner = GeodesicPlanner(vae, graph, samples=200, mirror=mirror)
-    assert planner.refine_iterations == GeodesicPath.model_fields["refine_iterations"].default
     planner.set_obstacles([])
     ds = load_dataset(PRETRAINED / f"{name}.npz")
     rows = []

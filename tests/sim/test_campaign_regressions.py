@@ -35,10 +35,8 @@ def test_a_worst_run_keeps_the_hard_limits(scenario):
 def test_a_detour_round_a_circling_sphere_is_given_up_once_the_sphere_has_gone(tmp_path):
     """grasp_s71_r0160 (tests/data/liveness/): a sphere circling at 0.17 m/s (within the
     guaranteed speed) near the goal. Planned round wherever the sphere was and kept while clear,
-    the detour (0.65 m for a 0.19 m way, unrefined) left the arm crawling round it and it never
-    came to the goal; with keep-outs that go stale it arrives, and keeps the margin. With the
-    refined geodesic the detour is shorter and the arm gets round it either way, but later
-    without them (measured: 15.1 s against 12.8 s)."""
+    the detour (0.65 m for a 0.19 m way) left the arm crawling round it and it never came to the
+    goal; with keep-outs that go stale it arrives, and keeps the margin."""
     scenario = Path(__file__).parents[1] / "data" / "liveness" / "grasp_s71_r0160.yaml"
     row = run_one(str(scenario), 160, None, None, GUARANTEED_SPEED)
     assert row["guaranteed"] and row["collisions"] == 0, row
@@ -47,5 +45,4 @@ def test_a_detour_round_a_circling_sphere_is_given_up_once_the_sphere_has_gone(t
     stale_never = tmp_path / "horizon_off.yaml"
     stale_never.write_text(scenario.read_text().replace("type: geodesic",
                                                         "type: geodesic\n  horizon: false"))
-    late = run_one(str(stale_never), 160, None, None, GUARANTEED_SPEED)["goal_arrived_s"]
-    assert late is None or late > row["goal_arrived_s"], (late, row["goal_arrived_s"])
+    assert run_one(str(stale_never), 160, None, None, GUARANTEED_SPEED)["goal_arrived_s"] is None

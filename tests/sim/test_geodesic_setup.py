@@ -1,6 +1,5 @@
-"""sim.geodesic_setup: a geodesic scenario's planner refines its curves as `path` says (by the
-planner's default steps unless it says otherwise: the path executed is the refined geodesic),
-and a bad `path.refine_iterations` is refused by name."""
+"""sim.geodesic_setup: a geodesic scenario's planner refines its curves as `path` says (none by
+default: the re-plans stay fast), and a bad `path.refine_iterations` is refused by name."""
 
 from __future__ import annotations
 
@@ -8,18 +7,16 @@ import pytest
 import yaml
 
 from model.config_io import CONFIG_DIR, ConfigError
-from planner.geodesic import REFINE_ITERATIONS
 from sim.geodesic_setup import skill_planner
 from sim.scenario import load_scenario
 
 
 def test_refinement_as_the_scenario_says():
     sc = load_scenario("grasp_free")
-    assert skill_planner(sc, "grasp_free").planner.refine_iterations == REFINE_ITERATIONS > 0
-    for steps in (0, 4):
-        path = sc.path.model_copy(update={"refine_iterations": steps})
-        sp = skill_planner(sc.model_copy(update={"path": path}), "grasp_free")
-        assert sp.planner.refine_iterations == steps
+    assert skill_planner(sc, "grasp_free").planner.refine_iterations == 0
+    path = sc.path.model_copy(update={"refine_iterations": 4})
+    sp = skill_planner(sc.model_copy(update={"path": path}), "grasp_free")
+    assert sp.planner.refine_iterations == 4
 
 
 @pytest.mark.parametrize("value", [-1, 1.5, "many", 101])
