@@ -6,7 +6,8 @@ approach.
 The re-plan (`replan_ms_*`): replanning.replanner.Replanner.replan on the planner a geodesic
 scenario builds (sim.geodesic_setup: both half-planes' graphs, PATH_SAMPLES poses, the curve's
 refinement as a scenario's `path` sets it by default: off), with the scenarios' re-plan
-settings, 1 to 4 spheres (5 cm) circling through the demonstrations at about 0.1 m/s: each
+settings, 1 to 4 spheres (5 cm) circling through the demonstrations (two laps over --replans
+steps, 10 ms apart: 0.1 m/s at the default 1,000, 0.25 m/s at 400): each
 re-plan inflates them, plans with the hard keep-out (the soft metric where that walls the goal
 off), and joins the new path onto the one it replaces; the command moves on by a hundredth of
 the path between re-plans, along each demonstration's motion from its first pose to its last
@@ -108,7 +109,7 @@ def scenario_replans(
             ahead = np.array([tr[(i + 1) % len(tr)] for tr in tracks[:k]])
             return ObstacleState(at, (ahead - at) / 0.01, np.zeros_like(at), np.full(k, 0.05))
 
-        replanner.path = replanner.first_path(start, obstacles(i))
+        replanner.first_path(start, obstacles(i))  # the path the re-plans are joined onto
         s, step = 0.0, replanner.path.length / 100
         while len(times) < count:
             i += 1
