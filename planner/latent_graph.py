@@ -34,7 +34,7 @@ from planner.curve_refine import refine_curve
 from planner.decoded_field import decode_on_field, greedy_shortcut, straight_lengths
 from planner.graph_search import landmark_distances, reachable
 from planner.numpy_vae import Decoded, NumpyVAE
-from planner.reweight import hard_cut, reweight_edges
+from planner.reweight import cut_edges, hard_cut, restore_edges, reweight_edges, uncut_edges
 
 OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))  # each undirected 8-neighbour edge once
 # hard mode cuts at radius + CUT_FACTOR x clearance: the decoded curve between two kept nodes
@@ -114,8 +114,11 @@ class LatentGraph:
         self.landmarks = landmark_distances(self.indptr, self.indices, self.weights, LANDMARKS)
         # load (or compile) the re-weighting and cutting kernels now; clearing restores the
         # obstacle-free weights bit for bit
-        self.set_obstacles((Sphere(tuple(d.mu[0]), 1e-6, 1.0),), hard=True)
+        tiny = (Sphere(tuple(d.mu[0]), 1e-6, 1.0),)
+        self.set_obstacles(tiny, hard=True)
         self.connects(np.zeros(1, dtype=np.int64), np.ones(1, dtype=np.int64))
+        self.set_obstacles(tiny)  # the soft fallback's restore
+        self.set_obstacles(tiny, hard=True)
         self.set_obstacles(())
         self.interpolate(self.nodes[:1])  # and the field's kernels
         self.straight_lengths(self.nodes[:1], self.nodes[1:2])
@@ -167,14 +170,13 @@ class LatentGraph:
         if not hard and self._cut is not None and tuple(spheres) == self.spheres:
             # the same spheres, soft (a re-plan the hard mode walled off): the cut edges get
             # back the weights the metric gave them, bit for bit those of a full re-weighting
-            self.weights[self.slots[self._cut]] = self._cut_weights[:, None]
+            uncut_edges(self.weights, self.slots, self._cut, self._cut_weights)
             written, self._cut, self.keep_out = len(self._cut), None, None
             return written
         centres, scale, eta = sphere_arrays(tuple(spheres), self.vae.position_dim)
         reach2 = np.array([sp.influence_radius() ** 2 for sp in spheres], dtype=float)
         if self._cut is not None:  # the previous call's hard cuts: restore those edges first
-            self.weights[self.slots[self._cut]] = self.base_weights[self._cut, None]
-            self._changed[self._cut] = False
+            restore_edges(self.weights, self.slots, self._cut, self.base_weights, self._changed)
             self._cut = None
         if len(spheres) > len(self._scratch[0]):  # kept: fresh (K, E) arrays cost page faults
             self._scratch = (np.empty((len(spheres), len(self.edges))),
@@ -190,8 +192,7 @@ class LatentGraph:
         if hard and spheres:
             cut = hard_cut(self._node_t, *self._edge_ends, centres, cut2, self._mid_cut,
                            *self._node_scratch)  # fmt: skip
-            self._cut_weights = self.weights[self.slots[cut, 0]]  # their soft weights
-            self.weights[self.slots[cut]] = np.inf
+            self._cut_weights = cut_edges(self.weights, self.slots, cut)  # their soft weights
             self._cut = cut
             written += len(cut)
         self.spheres = tuple(spheres)

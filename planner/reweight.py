@@ -113,3 +113,36 @@ def hard_cut(node_t, ends_a, ends_b, centres, cut2, mid_cut, inside, d2):
             cut[count] = e
             count += 1
     return cut[:count]
+
+
+@njit(cache=True)
+def restore_edges(weights, slots, edges, values, changed):
+    """Both CSR entries of each of `edges` (slots (E, 2)) set to values[e] (values (E,)), and
+    changed[e] cleared: the hard mode's cut undone, the obstacle-free weights back."""
+    for e in edges:
+        w = values[e]
+        weights[slots[e, 0]] = w
+        weights[slots[e, 1]] = w
+        changed[e] = False
+
+
+@njit(cache=True)
+def cut_edges(weights, slots, edges):
+    """(len(edges),) the weights of `edges` (slots (E, 2)), each then set to inf at both CSR
+    entries: the hard mode's cut."""
+    saved = np.empty(len(edges))
+    for i in range(len(edges)):
+        e = edges[i]
+        saved[i] = weights[slots[e, 0]]
+        weights[slots[e, 0]] = np.inf
+        weights[slots[e, 1]] = np.inf
+    return saved
+
+
+@njit(cache=True)
+def uncut_edges(weights, slots, edges, saved):
+    """The weights cut_edges saved, back at both CSR entries of each of `edges`."""
+    for i in range(len(edges)):
+        e = edges[i]
+        weights[slots[e, 0]] = saved[i]
+        weights[slots[e, 1]] = saved[i]
