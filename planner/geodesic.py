@@ -128,17 +128,20 @@ class GeodesicPlanner:
         goal: np.ndarray,
         via: Sequence[np.ndarray] = (),
         half: int | None = None,
+        warn: bool = True,
     ) -> Geodesic:
         """Geodesic from start to goal pose (P + Q values each: position, then unit quaternion
         w first), through the via poses in order. Searched in both half-planes' graphs, the
         shorter kept; `half` (+1 or -1): in that half-plane's graph only, unless it finds no
         path (a re-plan keeps to the half of the path it replaces: half the time, and the
-        motion does not hop between the two clusters' decodings from one re-plan to the next)."""
+        motion does not hop between the two clusters' decodings from one re-plan to the next).
+        warn: check how well the model reconstructs each pose (Geodesic.warnings; a re-plan,
+        which has no one to tell, skips it)."""
         poses = [self._check_pose(p, name) for p, name in
                  [(start, "start"), *((v, f"via {i}") for i, v in enumerate(via)),
                   (goal, "goal")]]  # fmt: skip
         codes = self._codes([p for p, _ in poses])
-        notes = self._off_manifold(poses, codes[:, 0])
+        notes = self._off_manifold(poses, codes[:, 0]) if warn else []
         best, unreachable = None, None
         order = sorted(self._graphs, key=lambda g: g.half != half)  # the preferred half first
         for g in order:  # search in each half-plane's graph, keep the shorter smoothed path

@@ -264,7 +264,7 @@ class Replanner:
         for hard in (True, False) if spheres else (False,):
             self.planner.set_obstacles(spheres, hard=hard, clearance=s.clearance)
             try:
-                geo = self.planner.plan(start, self.goal, half=half)
+                geo = self.planner.plan(start, self.goal, half=half, warn=False)
             except PlanningError:
                 continue
             st.hard += hard and bool(spheres)
