@@ -6,8 +6,10 @@ planner process costs the control loop.
     python bench/realtime.py [--scenario pour_dynamic] [--seconds 20] [--repeat N] [--no-pin]
                              [--json FILE]
 
-Goals: control cycles (re-plan poll, control step, MuJoCo step) over 1 ms <= 0.5%, no gap between
-control steps over 5 ms, the planner answering >= 100 times a second while obstacles move.
+Goals: control cycles (re-plan poll, control step, MuJoCo step) over 1 ms <= 0.1%, no gap between
+control steps over 3 ms (or over 0.5 ms more than the host's own largest gap), the planner
+answering >= 300 times a second while obstacles move. The loop asks for a re-plan at most every
+`path.replan_period` of the scenario (10 ms in pour_dynamic: at most 100 answers a second).
 
 Before the runs, the host itself is measured the same way: a loop that does nothing but read the
 clock, on the control loop's core, for as long as a run. Its largest gap is the longest time the
@@ -89,12 +91,12 @@ def _print(run: dict) -> None:
         c = s["control"]
         print(f"  {label:22s} cycle us p50 {c['cycle_us_p50']:6.0f} p99 {c['cycle_us_p99']:6.0f} "
               f"max {c['cycle_us_max']:7.0f}; over 1 ms {100 * c['cycle_overrun_share']:.2f}% "
-              f"(goal <= 0.5%); largest gap {c['max_gap_ms']:.1f} ms (goal <= 5); "
+              f"(goal <= 0.1%); largest gap {c['max_gap_ms']:.1f} ms (goal <= 3); "
               f"success {s['success']}")  # fmt: skip
     p = run["with planner"]["planner"]
     print(f"  planner: {p['replans']} plans, replan ms p50 {p['replan_ms_p50']:.1f} p99 "
           f"{p['replan_ms_p99']:.1f} max {p['replan_ms_max']:.1f}; answered "
-          f"{p['rate_hz_while_moving']:.0f} /s while obstacles move (goal >= 100); late "
+          f"{p['rate_hz_while_moving']:.0f} /s while obstacles move (goal >= 300); late "
           f"{p['late_plans']}; reads or switches left to a later cycle "
           f"{p['deferred']}")  # fmt: skip
     f = _figures(run)
