@@ -32,7 +32,7 @@ from controller.link_distances import segment_point_distance
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat
 from controller.robot_config import load_robot_config
-from controller.robot_model import build_panda_model
+from controller.robot_model import build_robot_model
 from sim.mujoco_robot import MujocoPanda
 from sim.panda_scene import build_scene
 
@@ -71,7 +71,7 @@ def run(steps: int, with_obstacles: bool, recorder: FloorRecorder | None = None
     """The closed loop's step times (and each step's library calls into `recorder`, outside
     the timed part); with the controller and the robot model it ran."""
     cfg = load_robot_config()
-    panda = build_panda_model(cfg)
+    panda = build_robot_model(cfg)
     robot = MujocoPanda(build_scene(cfg, [0.03] * 4))
     q0 = np.array(cfg.impedance.posture)
     robot.set_joint_state(q0)

@@ -28,7 +28,7 @@ from controller.interface import ObstacleState
 from controller.kernels import broad_phase
 from controller.link_distances import TOUCHING
 from controller.proxsuite_build import proxqp
-from controller.robot_model import PandaModel
+from controller.robot_model import RobotModel
 
 FLOOR_PARTS = ("pinocchio", "ruckig", "fcl", "qp")
 RUCKIG_FIELDS = ("current_position", "current_velocity", "current_acceleration",
@@ -91,7 +91,7 @@ class FloorRecorder:
         ))  # fmt: skip
 
 
-def replay(steps: list[StepCalls], ctrl: CartesianController, panda: PandaModel
+def replay(steps: list[StepCalls], ctrl: CartesianController, panda: RobotModel
            ) -> dict[str, np.ndarray]:  # fmt: skip
     """Each recorded step's library calls made again, back to back: per step the total and
     each library's time (us), and the replayed QP's answer (`answer`, (n, nv); read after the

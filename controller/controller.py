@@ -31,7 +31,7 @@ from controller.link_distances import DistancePairs, LinkDistances
 from controller.path_timing import CartesianCommand, PathTiming
 from controller.pose_path import PosePath
 from controller.robot_config import RobotConfig
-from controller.robot_model import PandaModel
+from controller.robot_model import RobotModel
 from controller.safety_qp import SafetyQP
 from controller.spline_kernels import warm_up as warm_up_splines
 
@@ -81,7 +81,7 @@ class CartesianController:
     def __init__(
         self,
         cfg: RobotConfig,
-        panda: PandaModel,
+        panda: RobotModel,
         safety_margin: float,
         distance_constraints: bool = True,
     ) -> None:

@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from controller.kernels import symmetric_from_upper
-from controller.robot_model import PandaModel
+from controller.robot_model import RobotModel
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -14,7 +14,7 @@ LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 class RobotDynamics:
     """Holds one Pinocchio `Data` and refreshes it once per control step with `update(q, dq)`."""
 
-    def __init__(self, panda: PandaModel) -> None:
+    def __init__(self, panda: RobotModel) -> None:
         self.panda = panda
         self.model = panda.model
         self.data = panda.new_data()

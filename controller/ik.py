@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from controller.robot_model import PandaModel
+from controller.robot_model import RobotModel
 
 
 class IKError(ValueError):
@@ -13,7 +13,7 @@ class IKError(ValueError):
 
 
 def solve_ik(
-    panda: PandaModel,
+    panda: RobotModel,
     position: np.ndarray,
     rotation: np.ndarray,
     q_init: np.ndarray,

@@ -20,7 +20,7 @@ from controller.dynamics import RobotDynamics
 from controller.interface import ObstacleState
 from controller.kernels import capsule_ends, near_pairs
 from controller.robot_config import Capsule
-from controller.robot_model import PandaModel
+from controller.robot_model import RobotModel
 
 TOUCHING = 1e-6  # m: pairs the exact broad phase puts closer than this get FCL's signed distance
 
@@ -60,7 +60,7 @@ def _rotation_z_to(axis: np.ndarray) -> np.ndarray:
 class LinkDistances:
     """FCL objects for the arm's capsules, placed from the current `RobotDynamics`."""
 
-    def __init__(self, panda: PandaModel, capsules: Sequence[Capsule]) -> None:
+    def __init__(self, panda: RobotModel, capsules: Sequence[Capsule]) -> None:
         self.capsules = tuple(capsules)
         self.frame_ids = np.array([panda.model.getFrameId(c.link) for c in capsules])
         # joints that move each capsule's link: the first `joint_count` of the serial chain

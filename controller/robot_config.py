@@ -1,9 +1,9 @@
-"""Typed schema of `configs/robot.yaml`: limits, TCP, gains, timing, QP, collision capsules."""
+"""Typed schema of `configs/robots/*.yaml`: limits, TCP, gains, timing, QP, collision capsules."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
 
@@ -83,8 +83,10 @@ class QPConfig(StrictModel):
 
 
 class RobotConfig(StrictModel):
-    """Everything about the Panda the controller needs, beside the URDF itself."""
+    """Everything about the arm the controller needs, beside its URDF (`description`)."""
 
+    # whose URDF and collision meshes (controller.robot_description): panda or fr3
+    description: Literal["panda", "fr3"] = "panda"
     joint_names: tuple[str, ...]
     finger_joints: tuple[str, ...] = ("panda_finger_joint1", "panda_finger_joint2")
     finger_opening: Annotated[float, Field(ge=0, le=0.04)] = 0.04  # m, fingers locked here
@@ -104,7 +106,7 @@ class RobotConfig(StrictModel):
     @classmethod
     def _seven(cls, v: tuple[str, ...]) -> tuple[str, ...]:
         if len(v) != 7:
-            raise ValueError("the Panda has 7 arm joints")
+            raise ValueError("the arm has 7 joints")
         return v
 
     @model_validator(mode="after")
@@ -115,6 +117,9 @@ class RobotConfig(StrictModel):
         return self
 
 
+DEFAULT_ROBOT = CONFIG_DIR / "robots" / "panda.yaml"
+
+
 def load_robot_config(path: Path | str | None = None) -> RobotConfig:
-    """Load `configs/robot.yaml` (or another file of the same schema)."""
-    return load_config(path or CONFIG_DIR / "robot.yaml", RobotConfig)
+    """Load a robot file (`configs/robots/*.yaml`; None: the Panda's)."""
+    return load_config(path or DEFAULT_ROBOT, RobotConfig)

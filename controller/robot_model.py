@@ -1,4 +1,5 @@
-"""The Panda in Pinocchio: 7 arm joints, fingers locked open, frames for the TCP and every link."""
+"""The arm in Pinocchio (the Panda or the FR3): 7 joints, fingers locked open, frames for the TCP
+and every link."""
 
 from __future__ import annotations
 
@@ -8,14 +9,11 @@ import numpy as np
 import pinocchio as pin
 
 from controller.robot_config import RobotConfig
-from controller.robot_description import panda_urdf_path
-
-#: Links that carry a collision capsule, base to hand.
-ARM_LINKS = tuple(f"panda_link{i}" for i in range(8)) + ("panda_hand",)
+from controller.robot_description import description
 
 
 @dataclass(frozen=True)
-class PandaModel:
+class RobotModel:
     """A reduced Pinocchio model of the arm with the frame ids the controller uses."""
 
     model: pin.Model
@@ -30,21 +28,26 @@ class PandaModel:
         return self.model.createData()
 
 
-def urdf_joint_limits() -> tuple[np.ndarray, np.ndarray]:
-    """Arm joint position limits as written in the URDF (lower, upper)."""
-    full = pin.buildModelFromUrdf(str(panda_urdf_path()))
+def arm_links(cfg: RobotConfig) -> tuple[str, ...]:
+    """The links that carry a collision capsule, base to hand, of the configured robot."""
+    return description(cfg.description).links
+
+
+def urdf_joint_limits(cfg: RobotConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Arm joint position limits as written in the robot's URDF (lower, upper)."""
+    full = pin.buildModelFromUrdf(str(description(cfg.description).urdf))
     lo, hi = [], []
-    for i in range(1, 8):
-        jid = full.getJointId(f"panda_joint{i}")
+    for name in cfg.joint_names:
+        jid = full.getJointId(name)
         idx = full.joints[jid].idx_q
         lo.append(full.lowerPositionLimit[idx])
         hi.append(full.upperPositionLimit[idx])
     return np.array(lo), np.array(hi)
 
 
-def build_panda_model(cfg: RobotConfig) -> PandaModel:
-    """Load the URDF and lock the finger joints at `cfg.finger_opening`."""
-    full = pin.buildModelFromUrdf(str(panda_urdf_path()))
+def build_robot_model(cfg: RobotConfig) -> RobotModel:
+    """Load the robot's URDF and lock the finger joints at `cfg.finger_opening`."""
+    full = pin.buildModelFromUrdf(str(description(cfg.description).urdf))
     q_ref = pin.neutral(full)
     lock_ids = []
     for name in cfg.finger_joints:
@@ -59,10 +62,10 @@ def build_panda_model(cfg: RobotConfig) -> PandaModel:
         raise ValueError(f"robot config: joint_names {cfg.joint_names} differ from URDF {names}")
     if not model.existFrame(cfg.tcp_frame):
         raise ValueError(f"robot config: tcp_frame {cfg.tcp_frame!r} is not a URDF frame")
-    links = {name: model.getFrameId(name) for name in ARM_LINKS}
+    links = {name: model.getFrameId(name) for name in arm_links(cfg) if model.existFrame(name)}
     for i, c in enumerate(cfg.capsules):
         if c.link not in links:
             raise ValueError(f"robot config: capsules[{i}].link: {c.link!r} is not an arm link")
-    return PandaModel(
+    return RobotModel(
         model=model, tcp_frame_id=model.getFrameId(cfg.tcp_frame), link_frame_ids=links
     )

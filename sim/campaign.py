@@ -44,7 +44,7 @@ COLUMNS = (
 def skill_world(skill: str):
     """The shipped skill's dataset and obstacle-free planner, with the robot (for the draws)."""
     from controller.robot_config import load_robot_config
-    from controller.robot_model import build_panda_model
+    from controller.robot_model import build_robot_model
     from model.checkpoint import load_checkpoint
     from model.config_io import ConfigError
     from model.dataset import load_dataset
@@ -69,14 +69,14 @@ def skill_world(skill: str):
     seed = spec.demos.get("ik_seed") if isinstance(spec.demos, dict) else None
     ik_seed = None if seed is None else np.array(seed, float)
     ds = load_dataset(PRETRAINED_DIR / f"{skill}.npz")
-    return SkillWorld(skill, ds, planner, cfg, build_panda_model(cfg), ik_seed)
+    return SkillWorld(skill, ds, planner, cfg, build_robot_model(cfg), ik_seed)
 
 
 def draw_campaign(world, runs: int, seed: int, out: Path, first: int = 0) -> list[dict]:
     """Draw scenarios first .. first + runs - 1 and write each as out/scenarios/<name>.yaml.
     Returns one job per run: the file, the run seed, the obstacle-free path, what was drawn and
-    the robot configuration the draws used (every run uses that one, written to
-    out/robot.yaml: an edit of configs/robot.yaml while a campaign runs does not reach it)."""
+    the robot configuration the draws used (every run uses that one, written to out/robot.yaml:
+    an edit of the robot file while a campaign runs does not reach it)."""
     from sim.scenario import Scenario
     from sim.scenario_draw import draw_scenario
 

@@ -27,7 +27,7 @@ from controller.kernels import distance_rows
 from controller.link_distances import LinkDistances
 from controller.quaternion import quat_angle, quat_to_matrix
 from controller.robot_config import RobotConfig, load_robot_config
-from controller.robot_model import build_panda_model
+from controller.robot_model import build_robot_model
 from model.config_io import ConfigError
 from sim.obstacle_motion import LinearMotion, StaticMotion
 from sim.scenario import Scenario, load_scenario
@@ -140,7 +140,7 @@ def fastest_near_arm(cfg: RobotConfig, log: dict[str, np.ndarray], influence: fl
         return 0.0, np.inf
     dt = float(log["time"][1] - log["time"][0]) if len(log["time"]) > 1 else cfg.control_period
     vel = np.gradient(pos, dt, axis=0)
-    panda = build_panda_model(cfg)
+    panda = build_robot_model(cfg)
     dyn, ld = RobotDynamics(panda), LinkDistances(panda, cfg.capsules)
     moving = np.ptp(pos, axis=0).max(axis=1) > 1e-9
     dq_max = cfg.qp.velocity_margin * np.array(cfg.velocity_limit, dtype=float)
@@ -199,7 +199,7 @@ def goal_occupied(log: dict[str, np.ndarray], goal: np.ndarray, cfg: RobotConfig
     pos, radius = log["obstacle_position"], log["obstacle_radius"]
     if pos.shape[1] == 0:
         return False
-    panda = build_panda_model(cfg)
+    panda = build_robot_model(cfg)
     dyn, ld = RobotDynamics(panda), LinkDistances(panda, cfg.capsules)
     for seed in (log["q"][-1], log["q"][0]):
         try:
@@ -223,7 +223,7 @@ def held_at(log: dict[str, np.ndarray], cfg: RobotConfig, margin: float) -> str:
     pos, radius = log["obstacle_position"], log["obstacle_radius"]
     if pos.shape[1] == 0:
         return ""
-    panda = build_panda_model(cfg)
+    panda = build_robot_model(cfg)
     dyn, ld = RobotDynamics(panda), LinkDistances(panda, cfg.capsules)
     dyn.update(log["q"][-1], np.zeros(log["q"].shape[1]))
     ld.place(dyn)
@@ -287,7 +287,7 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
     """Run one scenario file in lock-step and return its table row (a run the controller
     refuses is a row with outcome `refused` and the reason). `run_dir`: where its summary.json
     goes (None: nowhere); `robot`: the robot configuration (RobotConfig's fields; None:
-    configs/robot.yaml as it is now)."""
+    configs/robots/panda.yaml as it is now)."""
     from sim.run_scenario import run_scenario
 
     cfg = load_robot_config(None) if robot is None else RobotConfig.model_validate(robot)

@@ -1,8 +1,10 @@
-"""Fit one conservative, tight collision capsule per Panda link (run: `python -m sim.capsule_fit`).
+"""Fit one conservative, tight collision capsule per arm link (run:
+`python -m sim.capsule_fit [--robot panda|fr3]`).
 
 A capsule is the set of points within `radius` of the segment a-b, in the link's frame. The fit
 minimises the capsule volume subject to containing every vertex of the link's collision mesh (or,
-for `fingers`, every corner of the finger collision boxes, in the `panda_hand` frame).
+for `fingers`, every corner of the finger collision boxes, in the hand's frame), read from the
+robot's own URDF (controller.robot_description).
 """
 
 from __future__ import annotations
@@ -21,17 +23,15 @@ from scipy.spatial import ConvexHull, QhullError
 from scipy.spatial.transform import Rotation
 
 from controller.link_distances import segment_point_distance
-from controller.robot_description import collision_mesh_path, panda_urdf_path
+from controller.robot_description import RobotDescription, description
 
-LINKS = (*(f"panda_link{i}" for i in range(8)), "panda_hand")
-FINGERS = ("panda_leftfinger", "panda_rightfinger")
 PAD = 1e-4  # m, added to the fitted radius so containment is strict
 DECIMALS = 4
 
 
-def mesh_points(link: str) -> np.ndarray:
+def mesh_points(link: str, robot: str = "panda") -> np.ndarray:
     """(N,3) vertices of a link's collision mesh, in the link's frame."""
-    mesh = trimesh.load(collision_mesh_path(link), force="mesh")
+    mesh = trimesh.load(description(robot).collision_mesh(link), force="mesh")
     return np.asarray(mesh.vertices, dtype=float)
 
 
@@ -46,18 +46,19 @@ def _origin(elem: ET.Element | None) -> np.ndarray:
     return T
 
 
-def finger_points(opening: float = 0.04) -> np.ndarray:
-    """(64,3) corners of every finger collision box, both fingers, in the `panda_hand` frame.
+def finger_points(opening: float = 0.04, robot: str = "panda") -> np.ndarray:
+    """(N,3) corners of every finger collision box, both fingers, in the hand's frame.
 
     `opening` is the position of each prismatic finger joint (0.04 m = fully open).
     """
-    root = ET.parse(panda_urdf_path()).getroot()
+    d: RobotDescription = description(robot)
+    root = ET.parse(d.urdf).getroot()
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
     out: list[np.ndarray] = []
-    for finger in FINGERS:
+    for finger in d.fingers:
         joint = next(j for j in root.iter("joint") if j.find("child").get("link") == finger)
-        if joint.find("parent").get("link") != "panda_hand":
-            raise ValueError(f"{finger} is not attached to panda_hand")
+        if joint.find("parent").get("link") != d.hand:
+            raise ValueError(f"{finger} is not attached to {d.hand}")
         axis = np.array([float(v) for v in joint.find("axis").get("xyz").split()])
         slide = np.eye(4)
         slide[:3, 3] = axis * opening
@@ -139,10 +140,11 @@ def _fmt(v: Sequence[float]) -> str:
     return "[" + ", ".join(repr(round(float(x), DECIMALS) + 0.0) for x in v) + "]"
 
 
-def fit_all() -> list[dict]:
+def fit_all(robot: str = "panda") -> list[dict]:
     """Rounded capsules for every link and the fingers, with their points and volumes."""
-    clouds = [(link, "", mesh_points(link)) for link in LINKS]
-    clouds.append(("panda_hand", "fingers", finger_points()))
+    d = description(robot)
+    clouds = [(link, "", mesh_points(link, robot)) for link in d.links]
+    clouds.append((d.hand, "fingers", finger_points(robot=robot)))
     out = []
     for link, name, pts in clouds:
         a, b, r = round_capsule(pts, *fit_capsule(pts))
@@ -178,8 +180,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Fit, print the YAML block and the volume table; `--out FILE` also writes the block."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, help="write the YAML block to this file")
+    parser.add_argument("--robot", choices=("panda", "fr3"), default="panda",
+                        help="whose collision meshes (default: panda)")  # fmt: skip
     args = parser.parse_args(argv)
-    capsules = fit_all()
+    capsules = fit_all(args.robot)
     block = yaml_block(capsules)
     print(block)
     print(f"{'capsule':<12} {'volume [m^3]':>13} {'hull [m^3]':>13} {'ratio':>6}")

@@ -26,7 +26,7 @@ def _run_controller_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=int, default=0, help="varies the obstacles' timing and paths")
     p.add_argument(
-        "--robot", type=Path, default=None, help="robot YAML (default: configs/robot.yaml)"
+        "--robot", type=Path, default=None, help="robot YAML (default: configs/robots/panda.yaml)"
     )
     p.add_argument("--headless", action="store_true", help="no viewer (the default)")
     p.add_argument(
@@ -75,7 +75,7 @@ def run_controller(argv: list[str] | None = None) -> int:
             raise ConfigError(why)
         scenario = with_groups(load_scenario(args.scenario), args.from_group, args.to_group)
         cfg = load_robot_config(args.robot)
-        check_robot(cfg, str(args.robot or CONFIG_DIR / "robot.yaml"))
+        check_robot(cfg, str(args.robot or CONFIG_DIR / "robots" / "panda.yaml"))
         check_scenario(scenario, cfg, str(resolve_scenario_path(args.scenario)))
     except ConfigError as exc:
         print(f"run-controller: error: {exc}", file=sys.stderr)

@@ -28,7 +28,7 @@ def demos_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="varies every demo (default 0)")
     p.add_argument("--out", type=Path, required=True, help="dataset file to write (.npz)")
     p.add_argument(
-        "--robot", type=Path, default=None, help="robot YAML (default: configs/robot.yaml)"
+        "--robot", type=Path, default=None, help="robot YAML (default: configs/robots/panda.yaml)"
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p

@@ -1,4 +1,4 @@
-"""Build the MuJoCo scene from the SAME example-robot-data URDF that Pinocchio loads.
+"""Build the MuJoCo scene from the SAME URDF that Pinocchio loads (controller.robot_description).
 
 The URDF is edited in memory only: `.dae` visuals are dropped (MuJoCo cannot read them; the STL
 collision meshes are used to draw and to collide), the finger joints are removed with the fingers
@@ -18,8 +18,8 @@ import mujoco
 import numpy as np
 
 from controller.robot_config import RobotConfig
-from controller.robot_description import panda_description_dir, panda_urdf_path
-from controller.robot_model import ARM_LINKS
+from controller.robot_description import description
+from controller.robot_model import arm_links
 
 ROBOT_BITS = (1, 2)  # contype, conaffinity of robot geoms: robot-robot pairs never collide
 WORLD_BITS = (2, 1)  # table and obstacles: collide with the robot, not with each other
@@ -81,8 +81,12 @@ def object_rest_pose(obj: TableObject) -> np.ndarray:
     return np.array([x, y, TABLE_TOP_Z + OBJECT_LIFT + 0.5 * obj.height])
 
 
-def _urdf_for_mujoco() -> str:
-    root = ET.parse(panda_urdf_path()).getroot()
+def _urdf_for_mujoco(cfg: RobotConfig) -> str:
+    urdf = description(cfg.description).urdf
+    meshes = {p.parent for p in description(cfg.description).collision_meshes().values()}
+    if len(meshes) != 1:
+        raise ValueError(f"{urdf}: the collision meshes are not in one folder")
+    root = ET.parse(urdf).getroot()
     for link in root.findall("link"):
         for visual in link.findall("visual"):
             link.remove(visual)
@@ -90,7 +94,7 @@ def _urdf_for_mujoco() -> str:
     ET.SubElement(
         ext,
         "compiler",
-        meshdir=str(panda_description_dir() / "meshes" / "collision"),
+        meshdir=str(meshes.pop()),
         strippath="true",
         fusestatic="false",
         discardvisual="false",
@@ -117,15 +121,15 @@ def build_scene(
     slots: int = 4,
     objects: Sequence[TableObject] = (),
 ) -> PandaScene:
-    """The Panda on a table with `max(slots, len(obstacle_radii))` mocap obstacle spheres.
+    """The arm on a table with `max(slots, len(obstacle_radii))` mocap obstacle spheres.
 
     `objects` (default none) adds upright mocap cylinders on the table (bits `OBJECT_BITS`), so
     MuJoCo detects their contacts with the robot. MuJoCo never collides two bodies without degrees
     of freedom (a mocap object with the table or another object): measure those with
     `mujoco.mj_geomDistance` (see `sim.record_demos`).
     """
-    spec = mujoco.MjSpec.from_string(_urdf_for_mujoco())
-    spec.modelname = "geoskill_panda"
+    spec = mujoco.MjSpec.from_string(_urdf_for_mujoco(cfg))
+    spec.modelname = f"geoskill_{cfg.description}"
     spec.option.timestep = cfg.control_period
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     _weld_fingers(spec, cfg)
@@ -182,12 +186,13 @@ def build_scene(
         geom.rgba = OBJECT_RGBA.get(o.kind, [0.5, 0.5, 0.5, 1.0])
 
     model = spec.compile()
+    prefix = description(cfg.description).prefix
     jnt = [model.joint(n).id for n in cfg.joint_names]
     robot_geoms = [
         g
         for g in range(model.ngeom)
         if model.geom_contype[g] == ROBOT_BITS[0]
-        and model.body(model.geom_bodyid[g]).name.startswith("panda_")
+        and model.body(model.geom_bodyid[g]).name.startswith(f"{prefix}_")
     ]
     return PandaScene(
         model=model,
@@ -198,7 +203,7 @@ def build_scene(
         obstacle_mocap_ids=np.array(
             [model.body_mocapid[model.body(f"obstacle{k}").id] for k in range(len(radii))]
         ),
-        link_body_ids={name: model.body(name).id for name in (*ARM_LINKS, cfg.tcp_frame)},
+        link_body_ids={name: model.body(name).id for name in (*arm_links(cfg), cfg.tcp_frame)},
         tcp_site_id=model.site("tcp").id,
         table_geom_id=model.geom("table").id,
         object_names=tuple(names),

@@ -29,7 +29,7 @@ from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import quat_angle, quat_to_matrix
 from controller.robot_config import RobotConfig
-from controller.robot_model import PandaModel, build_panda_model
+from controller.robot_model import RobotModel, arm_links, build_robot_model
 from model.config_io import ConfigError
 from model.dataset import DemoDataset
 from model.skill_config import SkillConfig
@@ -118,7 +118,7 @@ class Recording:
 @dataclass
 class _Context:
     cfg: RobotConfig
-    panda: PandaModel
+    panda: RobotModel
     scene: PandaScene
     spec_scene: SceneSpec
     spec: DemoSpec
@@ -160,7 +160,7 @@ def record_skill_detailed(
     check_timing(spec, robot_cfg, source)
     ctx = _Context(
         robot_cfg,
-        build_panda_model(robot_cfg),
+        build_robot_model(robot_cfg),
         build_scene(robot_cfg, objects=scene_spec.objects),
         scene_spec,
         spec,
@@ -223,7 +223,7 @@ class _Monitor:
         self.robot = robot
         self.target = target  # object index of the demo's can
         self.world = np.concatenate([[s.table_geom_id], s.object_geom_ids]).astype(int)
-        base = s.link_body_ids["panda_link0"]
+        base = s.link_body_ids[arm_links(ctx.cfg)[0]]
         self.arm = [int(g) for g in s.robot_geom_ids if s.model.geom_bodyid[g] != base]
         self.held: int | None = None
         self.others: list[int] = []  # geoms of the objects not held

@@ -9,7 +9,7 @@ import numpy as np
 
 from controller.interface import ObstacleState
 from controller.robot_config import RobotConfig
-from controller.robot_model import build_panda_model
+from controller.robot_model import build_robot_model
 from model.config_io import ConfigError
 from sim.pose_checks import TABLE_TOP_Z, workspace_problem
 from sim.scenario import GeodesicPath, Scenario
@@ -19,7 +19,7 @@ def check_robot(cfg: RobotConfig, robot_source: str) -> None:
     """The robot file's names against the URDF (joints, TCP frame, capsule links), and its table
     barrier against the simulated table: a plane below the table top would let links into it."""
     try:
-        build_panda_model(cfg)
+        build_robot_model(cfg)
     except ValueError as exc:
         raise ConfigError(f"{robot_source}: {str(exc).removeprefix('robot config: ')}") from None
     height = cfg.qp.table_height
@@ -74,7 +74,7 @@ def start_overlap_problem(
 
     if len(obstacles) == 0:
         return None
-    panda = build_panda_model(cfg)
+    panda = build_robot_model(cfg)
     dyn = RobotDynamics(panda)
     dyn.update(np.asarray(q0, dtype=float), np.zeros(7))
     ld = LinkDistances(panda, cfg.capsules)

@@ -19,7 +19,7 @@ from controller.obstacle_feed import ObstacleFeed
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat, quat_angle, quat_to_matrix
 from controller.robot_config import RobotConfig
-from controller.robot_model import PandaModel, build_panda_model
+from controller.robot_model import RobotModel, build_robot_model
 from model.config_io import ConfigError
 from replanning.replan_loop import AsyncReplans, LockstepReplans, rate_while_moving
 from replanning.replanner import Replanner, ReplanSettings
@@ -42,7 +42,7 @@ class RunResult:
 
 
 def solve_start(
-    cfg: RobotConfig, panda: PandaModel, pose: np.ndarray, seed: np.ndarray | None = None
+    cfg: RobotConfig, panda: RobotModel, pose: np.ndarray, seed: np.ndarray | None = None
 ) -> np.ndarray:
     """Joint configuration of a TCP start pose, by IK from `seed` (default: the posture)."""
     return solve_ik(
@@ -69,7 +69,7 @@ class Motion:
 
 
 def plan_motion(
-    sc: Scenario, cfg: RobotConfig, panda: PandaModel, obstacles: ObstacleState, source: str
+    sc: Scenario, cfg: RobotConfig, panda: RobotModel, obstacles: ObstacleState, source: str
 ) -> Motion:
     """The scenario's motion. Waypoints: joined by straight lines and slerp from the start. A
     geodesic: planned on the skill's shipped model from path.start (or, without the obstacle
@@ -106,7 +106,7 @@ def plan_motion(
     return Motion(q0, path, sp.goal, replanner, steps, start_pose)
 
 
-def _tcp_pose(panda: PandaModel, q: np.ndarray) -> np.ndarray:
+def _tcp_pose(panda: RobotModel, q: np.ndarray) -> np.ndarray:
     from controller.dynamics import RobotDynamics
 
     dyn = RobotDynamics(panda)
@@ -158,7 +158,7 @@ def _run(
     viewer: bool = False,
 ) -> RunResult:
     cfg = _with_speed(cfg, sc)
-    panda = build_panda_model(cfg)
+    panda = build_robot_model(cfg)
     obstacles = sc.scripted_obstacles(seed)
     dt = cfg.control_period
     n = round(sc.duration / dt)

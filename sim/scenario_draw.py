@@ -37,7 +37,7 @@ from controller.interface import ObstacleState
 from controller.link_distances import LinkDistances
 from controller.quaternion import quat_to_matrix
 from controller.robot_config import RobotConfig
-from controller.robot_model import PandaModel
+from controller.robot_model import RobotModel
 from model.dataset import DemoDataset
 from planner.geodesic import GeodesicPlanner
 from sim.pose_checks import workspace_problem
@@ -63,7 +63,7 @@ class SkillWorld:
     dataset: DemoDataset
     planner: GeodesicPlanner
     cfg: RobotConfig
-    panda: PandaModel
+    panda: RobotModel
     ik_seed: np.ndarray | None
 
     def __post_init__(self) -> None:

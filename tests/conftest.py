@@ -7,7 +7,7 @@ import pytest
 # ProxSuite's portable build, before any test module imports proxsuite itself (qpsolvers does)
 import controller.proxsuite_build  # noqa: F401
 from controller.robot_config import RobotConfig, load_robot_config
-from controller.robot_model import PandaModel, build_panda_model
+from controller.robot_model import RobotModel, build_robot_model
 
 
 @pytest.fixture(scope="session")
@@ -16,5 +16,5 @@ def robot_cfg() -> RobotConfig:
 
 
 @pytest.fixture(scope="session")
-def panda(robot_cfg: RobotConfig) -> PandaModel:
-    return build_panda_model(robot_cfg)
+def panda(robot_cfg: RobotConfig) -> RobotModel:
+    return build_robot_model(robot_cfg)

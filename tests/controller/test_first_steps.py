@@ -23,7 +23,7 @@ PROBE = textwrap.dedent(
     from controller.pose_path import PosePath
     from controller.quaternion import matrix_to_quat
     from controller.robot_config import load_robot_config
-    from controller.robot_model import build_panda_model
+    from controller.robot_model import build_robot_model
 
     def signatures():
         out = {}
@@ -34,7 +34,7 @@ PROBE = textwrap.dedent(
         return out
 
     cfg = load_robot_config(None)
-    ctrl = CartesianController(cfg, build_panda_model(cfg), safety_margin=0.03)
+    ctrl = CartesianController(cfg, build_robot_model(cfg), safety_margin=0.03)
     q = np.array(cfg.impedance.posture)
     ctrl.dyn.update(q, np.zeros(7))
     start = np.r_[ctrl.dyn.tcp_position, matrix_to_quat(ctrl.dyn.tcp_rotation)]

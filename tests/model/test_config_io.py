@@ -43,7 +43,7 @@ def test_robot_config_rejects_zero_torque_limit(tmp_path, robot_cfg):
 
     from model.config_io import CONFIG_DIR
 
-    data = yaml.safe_load((CONFIG_DIR / "robot.yaml").read_text())
+    data = yaml.safe_load((CONFIG_DIR / "robots" / "panda.yaml").read_text())
     data["torque_limit"][2] = 0.0
     p = tmp_path / "robot.yaml"
     p.write_text(yaml.safe_dump(data))

@@ -120,7 +120,7 @@ def test_malformed_scenario_yaml(no_runs):
 
 
 def test_malformed_robot_yaml(no_runs):
-    text = _text(CONFIG_DIR / "robot.yaml")
+    text = _text(CONFIG_DIR / "robots" / "panda.yaml")
     strategy = yaml_mutations(text, ROBOT_REQUIRED, ROBOT_POSITIVE).map(lambda m: ("robot", m))
     check = _check(no_runs, lambda f: ["--robot", str(f), "--scenario", "scripted_free", "--quiet"])
     assert run_examples(strategy, check, 100) >= 100
@@ -132,7 +132,7 @@ def test_malformed_robot_yaml(no_runs):
 def _robot_misfits() -> st.SearchStrategy[Mutation]:
     """robot.yaml with names the URDF does not have, limits the wrong way round, or a table
     barrier below the simulated table's top."""
-    data = yaml.safe_load(_text(CONFIG_DIR / "robot.yaml"))
+    data = yaml.safe_load(_text(CONFIG_DIR / "robots" / "panda.yaml"))
     name = st.from_regex(r"[a-z][a-z0-9_]{0,10}", fullmatch=True).map(lambda s: f"x_{s}")
 
     def renamed(key: str, i: int | None, new: str) -> Mutation:
@@ -187,7 +187,7 @@ def _unreachable_scenarios() -> st.SearchStrategy[tuple[str, Mutation]]:
     """Shipped scenarios with a start joint beyond its limit or a pose out of the workspace."""
     free = yaml.safe_load(_text(CONFIG_DIR / "scenarios" / "scripted_free.yaml"))
     grasp = yaml.safe_load(_text(CONFIG_DIR / "scenarios" / "grasp_free.yaml"))
-    robot = yaml.safe_load(_text(CONFIG_DIR / "robot.yaml"))
+    robot = yaml.safe_load(_text(CONFIG_DIR / "robots" / "panda.yaml"))
 
     def joint(i: int, over: float) -> tuple[str, Mutation]:
         d = yaml.safe_load(dump(free))

@@ -250,11 +250,11 @@ def test_held_at_names_the_link_a_sphere_holds_at_the_end(robot_cfg):
 
     from controller.dynamics import RobotDynamics
     from controller.link_distances import LinkDistances
-    from controller.robot_model import build_panda_model
+    from controller.robot_model import build_robot_model
     from sim.campaign_run import HELD_AT_SLACK, held_at
 
     posture = np.array(robot_cfg.impedance.posture)
-    panda = build_panda_model(robot_cfg)
+    panda = build_robot_model(robot_cfg)
     dyn, ld = RobotDynamics(panda), LinkDistances(panda, robot_cfg.capsules)
     dyn.update(posture, np.zeros(7))
     ld.place(dyn)
@@ -292,11 +292,11 @@ def test_a_goal_is_occupied_when_a_sphere_nears_the_arm_there_at_the_end(robot_c
     from controller.ik import solve_ik
     from controller.link_distances import LinkDistances
     from controller.quaternion import matrix_to_quat
-    from controller.robot_model import build_panda_model
+    from controller.robot_model import build_robot_model
     from sim.campaign_run import goal_occupied, sphere_pairs
 
     posture = np.array(robot_cfg.impedance.posture)
-    panda = build_panda_model(robot_cfg)
+    panda = build_robot_model(robot_cfg)
     dyn, ld = RobotDynamics(panda), LinkDistances(panda, robot_cfg.capsules)
     k = ld.labels.index("panda_link4")
 

@@ -1,4 +1,5 @@
-"""Capsule fitting: the optimiser, the distance helper, and the capsules of configs/robot.yaml."""
+"""Capsule fitting: the optimiser, the distance helper, and the capsules of configs/robots/ (the
+Panda's and the FR3's, each against its own collision meshes)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,8 @@ import pytest
 import yaml
 from scipy.spatial import ConvexHull
 
+from controller.robot_description import description
 from sim.capsule_fit import (
-    LINKS,
     capsule_volume,
     finger_points,
     fit_capsule,
@@ -18,7 +19,7 @@ from sim.capsule_fit import (
     point_segment_distance,
 )
 
-ROBOT_YAML = Path(__file__).resolve().parents[2] / "configs" / "robot.yaml"
+ROBOTS = Path(__file__).resolve().parents[2] / "configs" / "robots"
 MAX_RATIO = 3.0  # capsule volume / convex-hull volume of the points it holds
 
 
@@ -97,23 +98,30 @@ def test_finger_points_are_mirrored_boxes() -> None:
     assert np.allclose(shift[:32], [0.0, -0.04, 0.0]) and np.allclose(shift[32:], [0.0, 0.04, 0.0])
 
 
-def _entries() -> list[dict]:
-    return yaml.safe_load(ROBOT_YAML.read_text())["capsules"]
+def _entries(robot: str) -> list[dict]:
+    return yaml.safe_load((ROBOTS / f"{robot}.yaml").read_text())["capsules"]
 
 
 def _label(c: dict) -> str:
     return c.get("name") or c["link"]
 
 
-def test_config_covers_every_link_and_the_fingers() -> None:
-    labels = [_label(c) for c in _entries()]
-    assert sorted(labels) == sorted([*LINKS, "fingers"])
-    assert next(c for c in _entries() if _label(c) == "fingers")["link"] == "panda_hand"
+@pytest.mark.parametrize("robot", ["panda", "fr3"])
+def test_config_covers_every_link_and_the_fingers(robot: str) -> None:
+    d = description(robot)
+    labels = [_label(c) for c in _entries(robot)]
+    assert sorted(labels) == sorted([*d.links, "fingers"])
+    assert next(c for c in _entries(robot) if _label(c) == "fingers")["link"] == d.hand
 
 
-@pytest.mark.parametrize("entry", _entries(), ids=_label)
-def test_config_capsule_is_conservative_and_tight(entry: dict) -> None:
-    pts = finger_points() if entry.get("name") == "fingers" else mesh_points(entry["link"])
+@pytest.mark.parametrize(
+    ("robot", "entry"),
+    [(robot, e) for robot in ("panda", "fr3") for e in _entries(robot)],
+    ids=lambda v: v if isinstance(v, str) else _label(v),
+)
+def test_config_capsule_is_conservative_and_tight(robot: str, entry: dict) -> None:
+    pts = (finger_points(robot=robot) if entry.get("name") == "fingers"
+           else mesh_points(entry["link"], robot))  # fmt: skip
     a, b, r = np.array(entry["a"]), np.array(entry["b"]), float(entry["radius"])
     d = point_segment_distance(pts, a, b)
     vol, hull = capsule_volume(a, b, r), ConvexHull(pts).volume

@@ -1,6 +1,7 @@
 # The Franka Panda as the controller sees it. Kinematics and inertias come from the URDF of
 # example-robot-data (read by both Pinocchio and MuJoCo); this file holds the limits, gains and
 # collision capsules. Units: SI (m, rad, s, N, Nm).
+description: panda            # the URDF and collision meshes of example-robot-data
 joint_names: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7]
 finger_joints: [panda_finger_joint1, panda_finger_joint2]
 finger_opening: 0.04          # m, fingers locked open
