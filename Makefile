@@ -28,14 +28,14 @@ gl:
 run: $(STAMP) gl
 	$(BIN)/run-controller
 
-# the tests not marked `timing` on both cores, one test at a time to whichever worker is free (a
-# test file whose module fixtures are costly, the recorded demos say, is one `xdist_group` kept on
-# one worker; one BLAS/torch thread a worker), then the `timing` tests alone, so that no other
-# test competes with their wall-clock figures
+# the tests not marked `timing` or `realtime` on both cores, one test at a time to whichever
+# worker is free (a test file whose module fixtures are costly, the recorded demos say, is one
+# `xdist_group` kept on one worker; one BLAS/torch thread a worker), then the `timing` and
+# `realtime` tests alone, so that no other test competes with their wall clock
 test: $(STAMP)
 	$(BIN)/ruff check .
-	OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -m "not timing" -n 2 --dist loadgroup
-	$(BIN)/python -m pytest -q -m timing
+	OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -m "not timing and not realtime" -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -q -m "timing or realtime"
 
 bench: $(STAMP)
 	$(BIN)/python bench/control_step.py --json control_step.json

@@ -1,0 +1,1 @@
+"""Hardware adapters: real robots behind the interface the control loop reads and writes."""
