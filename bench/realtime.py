@@ -8,8 +8,8 @@ planner process costs the control loop.
 
 Goals: control cycles (re-plan poll, control step, MuJoCo step) over 1 ms <= 0.1%, no gap between
 control steps over 3 ms (or over 0.5 ms more than the host's own largest gap), the planner
-answering >= 300 times a second while obstacles move. The loop asks for a re-plan at most every
-`path.replan_period` of the scenario (10 ms in pour_dynamic: at most 100 answers a second).
+answering >= 300 times a second while obstacles move (it asks again as soon as an answer
+arrives: the re-plan's own time bounds the rate).
 
 Before the runs, the host itself is measured the same way: a loop that does nothing but read the
 clock, on the control loop's core, for as long as a run. Its largest gap is the longest time the
