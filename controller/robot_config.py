@@ -96,6 +96,9 @@ class RobotConfig(StrictModel):
     velocity_limit: tuple[Pos, Pos, Pos, Pos, Pos, Pos, Pos]
     torque_limit: tuple[Pos, Pos, Pos, Pos, Pos, Pos, Pos]
     torque_rate_limit: Pos = 1000.0  # Nm/s
+    # kg m^2 per joint: the motors' inertia reflected through the gears, which a URDF leaves out
+    # (added to the mass matrix's diagonal, in the controller's model and the MuJoCo scene)
+    armature: tuple[float, float, float, float, float, float, float] = (0.0,) * 7
     control_period: Pos = 0.001  # s
     impedance: ImpedanceGains = ImpedanceGains()
     timing: TimingLimits = TimingLimits()
@@ -114,6 +117,9 @@ class RobotConfig(StrictModel):
         for i, (lo, hi) in enumerate(zip(self.position_min, self.position_max, strict=True)):
             if not lo < hi:
                 raise ValueError(f"position_min[{i}] must be below position_max[{i}]")
+        for i, a in enumerate(self.armature):
+            if not (a >= 0.0 and a < float("inf")):
+                raise ValueError(f"armature[{i}] must be a non-negative number (got {a})")
         return self
 
 

@@ -57,6 +57,8 @@ def build_robot_model(cfg: RobotConfig) -> RobotModel:
         q_ref[full.joints[jid].idx_q] = cfg.finger_opening
         lock_ids.append(jid)
     model = pin.buildReducedModel(full, lock_ids, q_ref)
+    if any(cfg.armature):  # Pinocchio's algorithms add it to the mass matrix's diagonal
+        model.armature[:] = np.array(cfg.armature, dtype=float)
     names = [model.names[j] for j in range(1, model.njoints)]
     if tuple(names) != tuple(cfg.joint_names):
         raise ValueError(f"robot config: joint_names {cfg.joint_names} differ from URDF {names}")

@@ -15,7 +15,8 @@ from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser, output_problem
 def _run_controller_parser() -> argparse.ArgumentParser:
     from sim.scenario import DEFAULT_SCENARIO
 
-    p = OneLineParser(prog="run-controller", description="Run a scenario on the simulated Panda.")
+    p = OneLineParser(prog="run-controller",
+                      description="Run a scenario on a simulated arm, or on a Franka.")  # fmt: skip
     p.add_argument(
         "--scenario",
         default=DEFAULT_SCENARIO,
@@ -26,7 +27,20 @@ def _run_controller_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=int, default=0, help="varies the obstacles' timing and paths")
     p.add_argument(
-        "--robot", type=Path, default=None, help="robot YAML (default: configs/robots/panda.yaml)"
+        "--robot",
+        default=None,
+        help="the robot: a file of configs/robots/ by name (panda, the default; fr3) or a robot "
+        "YAML, simulated in MuJoCo; or franka: the FR3 at --host, through franky",
+    )
+    p.add_argument("--host", default=None,
+                   help="with --robot franka: the robot's (or franky-sim's) address")  # fmt: skip
+    p.add_argument("--yes", action="store_true",
+                   help="with --robot franka: move the arm to its start without asking")
+    p.add_argument(
+        "--no-realtime-kernel",
+        action="store_true",
+        help="with --robot franka: this kernel has no real-time capabilities (franky-sim, a "
+        "desktop); libfranka is told to ignore them (never on a real robot's control PC)",
     )
     p.add_argument("--headless", action="store_true", help="no viewer (the default)")
     p.add_argument(
@@ -59,7 +73,6 @@ def _run_controller_parser() -> argparse.ArgumentParser:
 def run_controller(argv: list[str] | None = None) -> int:
     args = _run_controller_parser().parse_args(argv)
     from controller.robot_config import load_robot_config
-    from model.config_io import CONFIG_DIR
     from sim.run_checks import check_robot, check_scenario
     from sim.run_output import write_run
     from sim.run_scenario import run_scenario
@@ -74,8 +87,13 @@ def run_controller(argv: list[str] | None = None) -> int:
         if args.out is not None and (why := output_problem("--out", args.out, folder=True)):
             raise ConfigError(why)
         scenario = with_groups(load_scenario(args.scenario), args.from_group, args.to_group)
-        cfg = load_robot_config(args.robot)
-        check_robot(cfg, str(args.robot or CONFIG_DIR / "robots" / "panda.yaml"))
+        robot_file, on_franka = robot_file_of(args.robot)
+        if on_franka and not args.host:
+            raise ConfigError("--host: needed with --robot franka (the robot's address)")
+        if args.host and not on_franka:
+            raise ConfigError("--host: only with --robot franka")
+        cfg = load_robot_config(robot_file)
+        check_robot(cfg, str(robot_file))
         check_scenario(scenario, cfg, str(resolve_scenario_path(args.scenario)))
     except ConfigError as exc:
         print(f"run-controller: error: {exc}", file=sys.stderr)
@@ -88,6 +106,8 @@ def run_controller(argv: list[str] | None = None) -> int:
         if (why := display_missing()) is not None:
             print(f"run-controller: {why}", file=sys.stderr)
             viewer = False
+    if on_franka:
+        return _run_on_franka(args, scenario, cfg, out)
     try:
         result = run_scenario(
             scenario,
@@ -109,7 +129,7 @@ def run_controller(argv: list[str] | None = None) -> int:
     video = not args.no_video
     try:
         write_run(out, result.summary, result.log,
-                  lambda folder: _extras(folder, result, cfg, video, args.robot))  # fmt: skip
+                  lambda folder: _extras(folder, result, cfg, video, robot_file))  # fmt: skip
     except OSError as exc:
         print(f"run-controller: error: --out: {out}: cannot write ({exc})", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -135,6 +155,67 @@ def run_controller(argv: list[str] | None = None) -> int:
         f"control step us p50 {c['step_us_p50']:.0f} p99 {c['step_us_p99']:.0f} "
         f"max {c['step_us_max']:.0f}; qp fallbacks {c['qp_fallbacks']}; wrote {out}"
     )
+    return 0
+
+
+def robot_file_of(arg: str | None) -> tuple[Path, bool]:
+    """(the robot file, whether the run is on the Franka through franky) of --robot: None or a
+    name of configs/robots/ (panda, fr3), `franka` (the FR3's file), or a YAML path."""
+    from model.config_io import CONFIG_DIR
+
+    robots = CONFIG_DIR / "robots"
+    if arg is None:
+        return robots / "panda.yaml", False
+    if arg == "franka":
+        return robots / "fr3.yaml", True
+    if (robots / f"{arg}.yaml").is_file() and not arg.endswith((".yaml", ".yml")):
+        return robots / f"{arg}.yaml", False
+    return Path(arg), False
+
+
+def _run_on_franka(args, scenario, cfg, out: Path) -> int:
+    """run-controller --robot franka: the scenario on the FR3 at --host (sim.franka_run)."""
+    from sim.franka_run import NotConfirmedError, run_franka
+    from sim.run_output import write_run
+    from sim.scenario import resolve_scenario_path
+
+    def ask(question: str) -> bool:
+        if args.yes:
+            return True
+        try:
+            return input(f"run-controller: {question} [y/N] ").strip().lower() in ("y", "yes")
+        except EOFError:
+            return False
+
+    try:
+        result = run_franka(scenario, cfg, args.host, args.seed, ask,
+                            realtime_kernel=not args.no_realtime_kernel,
+                            source=str(resolve_scenario_path(args.scenario)))  # fmt: skip
+    except NotConfirmedError as exc:
+        print(f"run-controller: {exc} (--yes moves it without asking)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (ConfigError, ValueError) as exc:
+        print(f"run-controller: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except RuntimeError as exc:  # robots.franka.RobotError: unreachable, or lost at once
+        print(f"run-controller: error: {exc}", file=sys.stderr)
+        return 1
+    try:
+        write_run(out, result.summary, result.log,
+                  lambda folder: _extras(folder, result, cfg, False, None))  # fmt: skip
+    except OSError as exc:
+        print(f"run-controller: error: --out: {out}: cannot write ({exc})", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    s = result.summary
+    keys = ("scenario", "seed", "success", "stop_reason", "min_clearance_m",
+            "goal_position_error_m")  # fmt: skip
+    print(json.dumps({k: s[k] for k in keys}))
+    c = s["control"]
+    print(f"control step us p50 {c['step_us_p50']:.0f} p99 {c['step_us_p99']:.0f} "
+          f"max {c['step_us_max']:.0f}; {c['cycles']} cycles; wrote {out}")  # fmt: skip
+    if s["stop_reason"]:
+        print(f"run-controller: the run stopped early: {s['stop_reason']}", file=sys.stderr)
+        return 1
     return 0
 
 

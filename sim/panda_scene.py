@@ -146,6 +146,8 @@ def build_scene(
         act.set_to_motor()
         act.ctrllimited = True
         act.ctrlrange = [-cfg.torque_limit[i], cfg.torque_limit[i]]
+        if cfg.armature[i]:  # the motor's reflected inertia, as the controller's model has it
+            spec.joint(name).armature = cfg.armature[i]
 
     tcp = spec.body(cfg.tcp_frame)
     tcp.add_site(name="tcp", size=[0.005, 0, 0], rgba=[1, 0, 0, 0.6])

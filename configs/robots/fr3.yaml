@@ -15,6 +15,12 @@ position_max: [2.9007, 1.8361, 2.9007, -0.1169, 2.8763, 4.6216, 3.0508]
 velocity_limit: [2.62, 2.62, 2.62, 2.62, 5.26, 4.18, 5.26]      # rad/s
 torque_limit: [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]         # Nm
 torque_rate_limit: 1000.0                                         # Nm/s (1 Nm per 1 ms step)
+# kg m^2: the motors' reflected inertia, which the URDF leaves out; the value franky-sim's MJCF
+# gives every joint. Without it the controller's model puts a tenth of the wrist's inertia in M,
+# and the QP's barrier asks for accelerations the arm does not make (on franky-sim a crossing
+# sphere came to 21 mm of the hand against a 30 mm margin; 34 mm with it). On a real FR3,
+# identify it.
+armature: [0.195, 0.195, 0.195, 0.195, 0.195, 0.195, 0.195]
 control_period: 0.001                                             # s
 
 impedance:

@@ -5,10 +5,7 @@ stops cleanly; a server that dies mid-motion ends the run with a clear message, 
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import time
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -22,35 +19,9 @@ from controller.robot_model import build_robot_model
 from model.config_io import CONFIG_DIR
 from robots.franka import FrankaRobot, RobotError
 
-SERVER_START_S = 60.0
 # the server steps its arm in real time, and libfranka expects an answer every millisecond:
 # these tests run alone (make test), not beside others on the same two cores
 pytestmark = pytest.mark.realtime
-
-
-def start_server() -> tuple[subprocess.Popen, str]:
-    """franky-sim's MuJoCo server in a process of its own, and the host it serves on."""
-    command = [sys.executable, "-m", "franky_sim.run_server", "-s", "mujoco"]
-    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < SERVER_START_S:
-        line = proc.stdout.readline()
-        if "as the robot IP address" in line:
-            return proc, line.split("'")[1]
-        if not line and proc.poll() is not None:
-            break
-    proc.kill()
-    raise RuntimeError("franky-sim's server did not start")
-
-
-@pytest.fixture
-def server() -> Iterator[tuple[subprocess.Popen, str]]:
-    proc, host = start_server()
-    try:
-        yield proc, host
-    finally:
-        proc.kill()
-        proc.wait(10)
 
 
 @pytest.fixture(scope="module")

@@ -243,3 +243,22 @@ def test_a_sphere_inside_the_margin_at_the_start_is_refused(tmp_path, capsys):
     assert "obstacles[1]" in err and "inside the safety margin" in err
     assert "panda_" in err or "fingers" in err
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["--robot", "franka"], "--host: needed with --robot franka"),
+        (["--robot", "fr3", "--host", "127.0.0.1"], "--host: only with --robot franka"),
+        (["--robot", "franka", "--host", "127.0.0.2", "--yes", "--no-realtime-kernel"],
+         "cannot connect to the robot"),
+    ],
+)
+def test_a_franka_run_without_a_robot_is_refused_in_one_line(tmp_path, capsys, argv, needle):
+    """No host, a host for a simulated robot, or nothing listening there: one line, no run
+    folder."""
+    out = tmp_path / "run"
+    rc = run_controller(["--scenario", "scripted_free", "--out", str(out), "--quiet", *argv])
+    err = capsys.readouterr().err.strip()
+    assert rc in (1, 2) and needle in err and len(err.splitlines()) == 1, err
+    assert not out.exists()

@@ -1,0 +1,216 @@
+"""Run one scenario on a Franka through franky (robots.franka): a real FR3, or franky-sim's.
+
+The same motion as in simulation (sim.run_scenario.plan_motion: the start configuration, the
+first path and, for a geodesic scenario, the re-planner in its own process), on the robot's own
+clock: each cycle waits for the robot's next state, steps the controller on it and the obstacles
+of that instant (the scenario's scripts), and sends the torque. A real arm cannot be placed: the
+run first asks (unless told yes), then brings it from where it stands to the start configuration
+with libfranka's jerk-limited joint motion. On Ctrl-C, a lost connection or any fault of the loop
+the motion stops (the robot brakes and holds) and the run still returns its summary and log, up
+to the last cycle, with the reason. Contacts are not observed on a robot: `collisions` is None.
+"""
+
+from __future__ import annotations
+
+import gc
+import time
+from collections.abc import Callable
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from controller.controller import PARTS, CartesianController
+from controller.obstacle_feed import ObstacleFeed
+from controller.quaternion import matrix_to_quat, quat_angle
+from controller.robot_config import RobotConfig
+from controller.robot_model import build_robot_model
+from model.config_io import ConfigError
+from replanning.replan_loop import AsyncReplans, rate_while_moving
+from robots.franka import FrankaRobot, RobotError
+from sim.run_checks import start_overlap_problem
+from sim.run_scenario import TAIL_US, RunResult, _with_speed, plan_motion, summarise
+from sim.scenario import Scenario
+
+START_SPEED = 0.1  # of libfranka's top joint dynamics, for the move to the start
+
+
+class NotConfirmedError(Exception):
+    """The user did not allow the move to the start."""
+
+
+def run_franka(
+    sc: Scenario,
+    cfg: RobotConfig,
+    host: str,
+    seed: int = 0,
+    confirm: Callable[[str], bool] | None = None,
+    realtime_kernel: bool = True,
+    source: str | None = None,
+) -> RunResult:
+    """Run `sc` on the Franka at `host`. confirm(question): asked before the arm moves to the
+    start (None: it moves). realtime_kernel: False on a kernel without real-time capabilities
+    (franky-sim, a desktop). RobotError if it cannot be reached; NotConfirmedError if not
+    allowed."""
+    with threadpool_limits(limits=1):
+        return _run(sc, cfg, host, seed, confirm, realtime_kernel, source or sc.name)
+
+
+def _run(sc, cfg, host, seed, confirm, realtime_kernel, source) -> RunResult:
+    cfg = _with_speed(cfg, sc)
+    model = build_robot_model(cfg)
+    obstacles = sc.scripted_obstacles(seed)
+    dt = cfg.control_period
+    n = round(sc.duration / dt)
+    track = obstacles.track(np.arange(n) * dt)
+    motion = plan_motion(sc, cfg, model, track.state(0), source)
+    if (why := start_overlap_problem(cfg, motion.q0, track.state(0), sc.safety_margin)) is not None:
+        raise ConfigError(f"{source}: {why}")
+    # the planner process is forked before franky's threads and sockets exist
+    replans = None if motion.replanner is None else AsyncReplans(motion.replanner,
+                                                                  motion.replan_steps)  # fmt: skip
+    try:
+        robot = _start(host, model, cfg, motion.q0, confirm, realtime_kernel)
+    except BaseException:
+        if replans is not None:
+            replans.finish()
+        raise
+    ctrl = CartesianController(cfg, model, sc.safety_margin)
+    q, dq = robot.read_joint_state()
+    ctrl.dyn.update(q, dq)
+    ctrl.set_path(motion.path)
+    feed = ObstacleFeed()
+    log = _empty_log(n, len(obstacles.specs))
+    parts = {p: np.zeros(n) for p in PARTS}
+    tcp_rotation = np.zeros((n, 3, 3))
+    stop_reason, count = "", 0
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    robot.start_torque()
+    t_start = robot.time
+    try:
+        while count < n:
+            robot.wait_for_cycle()
+            c0 = time.perf_counter()
+            q, dq = robot.read_joint_state()
+            t = robot.time - t_start
+            k = min(round(t / dt), n - 1)  # the scenario's step at the robot's time
+            if t >= sc.duration:
+                break
+            obs = track.state(k)
+            seen = feed.accept(obs)
+            t0 = time.perf_counter()
+            info = ctrl.step(q, dq, seen)
+            step_us = (time.perf_counter() - t0) * 1e6
+            robot.write_torque(info.tau)
+            if replans is not None:
+                r0 = time.perf_counter()
+                replans.step(count, ctrl, seen, budget_us=dt * 1e6 - (r0 - c0) * 1e6 - TAIL_US)
+                log["replan_us"][count] = (time.perf_counter() - r0) * 1e6
+            log["time"][count] = t
+            log["q"][count], log["dq"][count], log["tau"][count] = q, dq, info.tau
+            log["command_pose"][count] = np.r_[info.command_position, info.command_quat]
+            log["tcp_pose"][count, :3] = info.tcp_position
+            tcp_rotation[count] = info.tcp_rotation
+            log["clearance"][count] = info.min_clearance
+            log["table_clearance"][count] = info.table_clearance
+            log["qp_pairs"][count] = info.n_pairs
+            log["fallback"][count], log["relaxed"][count] = info.fallback, info.relaxed
+            log["qp_obstacle_active"][count] = info.obstacle_active
+            log["step_us"][count] = step_us
+            log["obstacle_position"][count] = obs.position
+            for p, v in info.part_us.items():
+                parts[p][count] = v
+            log["cycle_us"][count] = (time.perf_counter() - c0) * 1e6
+            count += 1
+    except KeyboardInterrupt:
+        stop_reason = "interrupted (Ctrl-C)"
+    except RobotError as exc:
+        stop_reason = str(exc)
+    except Exception as exc:  # a fault of the loop: the robot must still be stopped
+        stop_reason = f"{type(exc).__name__}: {exc}"
+    finally:
+        why = robot.stop()
+        if gc_was_enabled:
+            gc.enable()
+    stop_reason = stop_reason or (why or "")
+    if count == 0:
+        if replans is not None:
+            replans.finish()
+        raise RobotError(stop_reason or f"robot at {host}: no control cycle ran")
+    log = {key: v[:count] if key != "rss_mb" else v for key, v in log.items()}
+    for p in PARTS:
+        log[f"part_us_{p}"] = parts[p][:count]
+    log["obstacle_radius"] = obstacles.radius.copy()
+    log["tcp_pose"][:, 3:] = matrix_to_quat(tcp_rotation[:count]) if count else np.zeros((0, 4))
+    try:
+        q_end, _ = robot.read_joint_state()
+    except RobotError:
+        q_end = log["q"][-1] if count else motion.q0
+    ctrl.dyn.update(q_end, np.zeros(7))
+    goal = motion.goal
+    pos_err = float(np.linalg.norm(ctrl.dyn.tcp_position - goal[:3]))
+    ori_err = float(np.degrees(quat_angle(matrix_to_quat(ctrl.dyn.tcp_rotation), goal[3:])))
+    summary = summarise(sc, cfg, seed, log, ctrl, pos_err, ori_err, 0, 0, 0)
+    summary.update(
+        robot={"kind": "franka", "host": host, "description": cfg.description},
+        collisions=None,  # not observed on a robot
+        contact_steps=None,
+        table_contacts=None,
+        stop_reason=stop_reason,
+        success=bool(summary["success"] and not stop_reason),
+        skill=sc.skill,
+        goal_pose=[float(v) for v in goal],
+        obstacle_radius_m=obstacles.radius.tolist(),
+        obstacle_feed_rejected=feed.rejected,
+    )
+    summary["control"]["mode"] = "robot"
+    summary["control"]["cycles"] = count
+    if replans is not None:
+        summary["planner"] = replans.finish()
+        summary["planner"]["rate_hz_while_moving"] = rate_while_moving(
+            replans.answer_steps, log["obstacle_position"], dt
+        )
+    return RunResult(summary, log)
+
+
+def _start(host, model, cfg, q0, confirm, realtime_kernel) -> FrankaRobot:
+    """Connect, ask, and bring the arm to the start configuration q0."""
+    robot = FrankaRobot(host, model, cfg.torque_rate_limit * cfg.control_period,
+                        realtime=realtime_kernel)  # fmt: skip
+    q_now, _ = robot.read_joint_state()
+    question = (f"move the arm at {host} from {np.round(q_now, 3).tolist()} to the start "
+                f"{np.round(q0, 3).tolist()} (rad)?")  # fmt: skip
+    if confirm is not None and not confirm(question):
+        raise NotConfirmedError("the arm was not moved")
+    robot.move_to(q0, START_SPEED)
+    return robot
+
+
+def _empty_log(n: int, k_obs: int) -> dict[str, np.ndarray]:
+    """The log's arrays for n cycles (the keys of a simulated run's, contacts left False: a
+    robot does not report them), every page written now."""
+    log = {
+        "time": np.zeros(n),
+        "q": np.zeros((n, 7)),
+        "dq": np.zeros((n, 7)),
+        "tau": np.zeros((n, 7)),
+        "command_pose": np.zeros((n, 7)),
+        "tcp_pose": np.zeros((n, 7)),
+        "clearance": np.full(n, np.inf),
+        "table_clearance": np.full(n, np.inf),
+        "qp_pairs": np.zeros(n, dtype=np.int16),
+        "fallback": np.zeros(n, dtype=bool),
+        "relaxed": np.zeros(n, dtype=bool),
+        "qp_obstacle_active": np.zeros(n, dtype=bool),
+        "obstacle_contact": np.zeros(n, dtype=bool),
+        "table_contact": np.zeros(n, dtype=bool),
+        "step_us": np.zeros(n),
+        "obstacle_position": np.zeros((n, k_obs, 3)),
+        "cycle_us": np.zeros(n),
+        "replan_us": np.zeros(n),
+        "rss_mb": np.full((n // 1000 + 1, 2), np.nan),
+    }
+    for a in log.values():
+        if a.size:
+            a.fill(a.flat[0])
+    return log
