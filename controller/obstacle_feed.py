@@ -3,7 +3,9 @@
 A perceived obstacle whose position, velocity or acceleration is not finite, or whose radius is
 not a positive finite number, is rejected and that obstacle's last valid state kept in its place
 (counted), so that a NaN from a sensor never reaches the distance constraints or the planner's
-metric. An obstacle that has never been valid is moved out of reach (far away, at rest).
+metric. So is, for a feed from outside (robots.live_obstacles), a reading whose centre lies
+outside the `workspace` box, or that the caller marks `stale` (too old). An obstacle that has
+never been valid is moved out of reach (far away, at rest).
 """
 
 from __future__ import annotations
@@ -17,27 +19,49 @@ FAR = 1e3  # m: where an obstacle with no valid state yet is put (outside any in
 
 
 class ObstacleFeed:
-    """Checks each step's ObstacleState; `rejected` counts the obstacle readings replaced."""
+    """Checks each step's ObstacleState; `rejected` counts the obstacle readings replaced, and
+    `rejected_by` by why (non_finite, outside, stale)."""
 
-    def __init__(self) -> None:
+    def __init__(self, workspace: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        """workspace: (lower, upper) corners (3,) of the box obstacle centres must lie in (None:
+        anywhere, as the simulation's scripts park unused spheres far away)."""
         self._last: ObstacleState | None = None
+        self.workspace = workspace
         self.rejected = 0
         self.rejected_steps = 0
+        self.rejected_by = {"non_finite": 0, "outside": 0, "stale": 0}
 
-    def accept(self, obs: ObstacleState) -> ObstacleState:
+    def accept(self, obs: ObstacleState, stale: np.ndarray | None = None,
+               seen: np.ndarray | None = None) -> ObstacleState:  # fmt: skip
         """`obs` itself when every obstacle is valid, else a copy with the invalid ones replaced
-        by their last valid state."""
-        if valid_obstacles(obs.position, obs.velocity, obs.acceleration, obs.radius):
+        by their last valid state. stale (K,) bool: readings too old to use; seen (K,) bool: the
+        obstacles a feed has reported at all (the others wait far away, outside any workspace:
+        not checked against it)."""
+        fine = valid_obstacles(obs.position, obs.velocity, obs.acceleration, obs.radius)
+        inside = None
+        if self.workspace is not None:
+            lo, hi = self.workspace
+            inside = np.all((obs.position >= lo) & (obs.position <= hi), axis=1)
+            if seen is not None:
+                inside |= ~seen
+        if fine and (inside is None or inside.all()) and (stale is None or not stale.any()):
             self._last = obs  # the common case, in one compiled call
             return obs
-        ok = (
+        finite = (
             np.isfinite(obs.position).all(axis=1)
             & np.isfinite(obs.velocity).all(axis=1)
             & np.isfinite(obs.acceleration).all(axis=1)
             & np.isfinite(obs.radius)
             & (obs.radius > 0)
         )
-        bad = ~ok
+        bad = ~finite
+        self.rejected_by["non_finite"] += int(bad.sum())
+        if inside is not None:
+            self.rejected_by["outside"] += int(np.count_nonzero(finite & ~inside))
+            bad |= ~inside
+        if stale is not None:
+            self.rejected_by["stale"] += int(np.count_nonzero(~bad & stale))
+            bad |= stale
         self.rejected += int(bad.sum())
         self.rejected_steps += 1
         out = ObstacleState(obs.position.copy(), obs.velocity.copy(),

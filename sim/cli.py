@@ -37,6 +37,15 @@ def _run_controller_parser() -> argparse.ArgumentParser:
     p.add_argument("--yes", action="store_true",
                    help="with --robot franka: move the arm to its start without asking")
     p.add_argument(
+        "--obstacles-from",
+        default=None,
+        metavar="HOST:PORT",
+        help="with --robot franka: take the obstacles from a perception feed, UDP datagrams to "
+        "this address (robots/live_obstacles.py has the format), instead of the scenario's",
+    )
+    p.add_argument("--obstacle-slots", type=int, default=4,
+                   help="with --obstacles-from: how many spheres it may name (ids 0..N-1)")
+    p.add_argument(
         "--no-realtime-kernel",
         action="store_true",
         help="with --robot franka: this kernel has no real-time capabilities (franky-sim, a "
@@ -92,6 +101,10 @@ def run_controller(argv: list[str] | None = None) -> int:
             raise ConfigError("--host: needed with --robot franka (the robot's address)")
         if args.host and not on_franka:
             raise ConfigError("--host: only with --robot franka")
+        if args.obstacles_from is not None and not on_franka:
+            raise ConfigError("--obstacles-from: only with --robot franka")
+        if args.obstacle_slots < 1:
+            raise ConfigError(f"--obstacle-slots: must be at least 1 (got {args.obstacle_slots})")
         cfg = load_robot_config(robot_file)
         check_robot(cfg, str(robot_file))
         check_scenario(scenario, cfg, str(resolve_scenario_path(args.scenario)))
@@ -175,6 +188,7 @@ def robot_file_of(arg: str | None) -> tuple[Path, bool]:
 
 def _run_on_franka(args, scenario, cfg, out: Path) -> int:
     """run-controller --robot franka: the scenario on the FR3 at --host (sim.franka_run)."""
+    from robots.live_obstacles import LiveObstacles
     from sim.franka_run import NotConfirmedError, run_franka
     from sim.run_output import write_run
     from sim.scenario import resolve_scenario_path
@@ -187,10 +201,17 @@ def _run_on_franka(args, scenario, cfg, out: Path) -> int:
         except EOFError:
             return False
 
+    live = None
     try:
+        if args.obstacles_from is not None:
+            host, _, port = args.obstacles_from.rpartition(":")
+            if not host or not port.isdigit():
+                raise ConfigError(f"--obstacles-from: {args.obstacles_from!r} is not HOST:PORT")
+            live = LiveObstacles(host, int(port), args.obstacle_slots)
+        source = str(resolve_scenario_path(args.scenario))
         result = run_franka(scenario, cfg, args.host, args.seed, ask,
-                            realtime_kernel=not args.no_realtime_kernel,
-                            source=str(resolve_scenario_path(args.scenario)))  # fmt: skip
+                            realtime_kernel=not args.no_realtime_kernel, source=source,
+                            live=live)  # fmt: skip
     except NotConfirmedError as exc:
         print(f"run-controller: {exc} (--yes moves it without asking)", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -200,6 +221,9 @@ def _run_on_franka(args, scenario, cfg, out: Path) -> int:
     except RuntimeError as exc:  # robots.franka.RobotError: unreachable, or lost at once
         print(f"run-controller: error: {exc}", file=sys.stderr)
         return 1
+    finally:
+        if live is not None:
+            live.close()
     try:
         write_run(out, result.summary, result.log,
                   lambda folder: _extras(folder, result, cfg, False, None))  # fmt: skip

@@ -8,6 +8,8 @@ run first asks (unless told yes), then brings it from where it stands to the sta
 with libfranka's jerk-limited joint motion. On Ctrl-C, a lost connection or any fault of the loop
 the motion stops (the robot brakes and holds) and the run still returns its summary and log, up
 to the last cycle, with the reason. Contacts are not observed on a robot: `collisions` is None.
+The obstacles are the scenario's scripted spheres, or those a perception process sends
+(robots.live_obstacles), checked by the controller's ObstacleFeed against WORKSPACE.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from controller.controller import PARTS, CartesianController
+from controller.interface import ObstacleState
 from controller.obstacle_feed import ObstacleFeed
 from controller.quaternion import matrix_to_quat, quat_angle
 from controller.robot_config import RobotConfig
@@ -27,11 +30,14 @@ from controller.robot_model import build_robot_model
 from model.config_io import ConfigError
 from replanning.replan_loop import AsyncReplans, rate_while_moving
 from robots.franka import FrankaRobot, RobotError
+from robots.live_obstacles import LiveObstacles
 from sim.run_checks import start_overlap_problem
 from sim.run_scenario import TAIL_US, RunResult, _with_speed, plan_motion, summarise
 from sim.scenario import Scenario
 
 START_SPEED = 0.1  # of libfranka's top joint dynamics, for the move to the start
+# m: the box (robot base frame) a live obstacle's centre must lie in: a Franka reaches 0.86 m
+WORKSPACE = (np.array([-1.5, -1.5, -0.5]), np.array([1.5, 1.5, 2.0]))
 
 
 class NotConfirmedError(Exception):
@@ -46,24 +52,34 @@ def run_franka(
     confirm: Callable[[str], bool] | None = None,
     realtime_kernel: bool = True,
     source: str | None = None,
+    live: LiveObstacles | None = None,
 ) -> RunResult:
     """Run `sc` on the Franka at `host`. confirm(question): asked before the arm moves to the
     start (None: it moves). realtime_kernel: False on a kernel without real-time capabilities
-    (franky-sim, a desktop). RobotError if it cannot be reached; NotConfirmedError if not
-    allowed."""
+    (franky-sim, a desktop). live: the obstacles from a perception feed instead of the
+    scenario's. RobotError if it cannot be reached; NotConfirmedError if not allowed."""
     with threadpool_limits(limits=1):
-        return _run(sc, cfg, host, seed, confirm, realtime_kernel, source or sc.name)
+        return _run(sc, cfg, host, seed, confirm, realtime_kernel, source or sc.name, live)
 
 
-def _run(sc, cfg, host, seed, confirm, realtime_kernel, source) -> RunResult:
+def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResult:
     cfg = _with_speed(cfg, sc)
     model = build_robot_model(cfg)
     obstacles = sc.scripted_obstacles(seed)
     dt = cfg.control_period
     n = round(sc.duration / dt)
     track = obstacles.track(np.arange(n) * dt)
-    motion = plan_motion(sc, cfg, model, track.state(0), source)
-    if (why := start_overlap_problem(cfg, motion.q0, track.state(0), sc.safety_margin)) is not None:
+    feed = ObstacleFeed(WORKSPACE if live is not None else None)
+
+    def seen_at(k: int) -> ObstacleState:
+        """The obstacles at the scenario's step k (or now, from a live feed), checked."""
+        if live is None:
+            return feed.accept(track.state(k))
+        return feed.accept(*live.read())
+
+    at_start = seen = seen_at(0)
+    motion = plan_motion(sc, cfg, model, at_start, source)
+    if (why := start_overlap_problem(cfg, motion.q0, at_start, sc.safety_margin)) is not None:
         raise ConfigError(f"{source}: {why}")
     # the planner process is forked before franky's threads and sockets exist
     replans = None if motion.replanner is None else AsyncReplans(motion.replanner,
@@ -78,8 +94,7 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source) -> RunResult:
     q, dq = robot.read_joint_state()
     ctrl.dyn.update(q, dq)
     ctrl.set_path(motion.path)
-    feed = ObstacleFeed()
-    log = _empty_log(n, len(obstacles.specs))
+    log = _empty_log(n, len(obstacles.specs) if live is None else live.slots)
     parts = {p: np.zeros(n) for p in PARTS}
     tcp_rotation = np.zeros((n, 3, 3))
     stop_reason, count = "", 0
@@ -96,8 +111,7 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source) -> RunResult:
             k = min(round(t / dt), n - 1)  # the scenario's step at the robot's time
             if t >= sc.duration:
                 break
-            obs = track.state(k)
-            seen = feed.accept(obs)
+            seen = seen_at(k)
             t0 = time.perf_counter()
             info = ctrl.step(q, dq, seen)
             step_us = (time.perf_counter() - t0) * 1e6
@@ -117,7 +131,7 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source) -> RunResult:
             log["fallback"][count], log["relaxed"][count] = info.fallback, info.relaxed
             log["qp_obstacle_active"][count] = info.obstacle_active
             log["step_us"][count] = step_us
-            log["obstacle_position"][count] = obs.position
+            log["obstacle_position"][count] = seen.position
             for p, v in info.part_us.items():
                 parts[p][count] = v
             log["cycle_us"][count] = (time.perf_counter() - c0) * 1e6
@@ -140,7 +154,7 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source) -> RunResult:
     log = {key: v[:count] if key != "rss_mb" else v for key, v in log.items()}
     for p in PARTS:
         log[f"part_us_{p}"] = parts[p][:count]
-    log["obstacle_radius"] = obstacles.radius.copy()
+    log["obstacle_radius"] = obstacles.radius.copy() if live is None else seen.radius.copy()
     log["tcp_pose"][:, 3:] = matrix_to_quat(tcp_rotation[:count]) if count else np.zeros((0, 4))
     try:
         q_end, _ = robot.read_joint_state()
@@ -160,9 +174,13 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source) -> RunResult:
         success=bool(summary["success"] and not stop_reason),
         skill=sc.skill,
         goal_pose=[float(v) for v in goal],
-        obstacle_radius_m=obstacles.radius.tolist(),
+        obstacle_radius_m=log["obstacle_radius"].tolist(),
         obstacle_feed_rejected=feed.rejected,
+        obstacle_feed_rejected_by=dict(feed.rejected_by),
     )
+    if live is not None:
+        summary["live_obstacles"] = {"address": list(live.address), "received": live.received,
+                                     "malformed": live.malformed}  # fmt: skip
     summary["control"]["mode"] = "robot"
     summary["control"]["cycles"] = count
     if replans is not None:

@@ -7,11 +7,13 @@ run folder."""
 from __future__ import annotations
 
 import json
+import socket
 import threading
 
 import numpy as np
 import pytest
 
+from robots.live_obstacles import send_spheres
 from sim.cli import run_controller
 
 pytestmark = pytest.mark.realtime
@@ -54,3 +56,49 @@ def test_a_server_killed_mid_run_ends_it_with_a_message(server, tmp_path, capsys
     s = json.loads((out / "summary.json").read_text())
     assert "connection is lost" in s["stop_reason"] and not s["success"]
     assert len(np.load(out / "log.npz")["q"]) == s["control"]["cycles"] > 0
+
+
+def test_obstacles_from_a_live_feed_are_kept_clear_of(server, tmp_path):
+    """A perception process (a thread here) sends the sphere of grasp_static_obstacle at 100 Hz,
+    with a NaN reading every tenth datagram and, every hundredth, a sphere far outside the
+    workspace: the run keeps the margin from the sphere it was sent and counts what the feed
+    rejected."""
+    _, host = server
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]  # a free port, for the run to listen on
+    stop = threading.Event()
+
+    def publish() -> None:
+        k = 0
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            while not stop.wait(0.01):
+                k += 1
+                centre = (float("nan"), 0.0, 0.0) if k % 10 == 0 else (0.30, -0.12, 0.19)
+                spheres = [(0, centre, (0.0, 0.0, 0.0), 0.05)]
+                if k % 100 == 50:
+                    spheres.append((1, (9.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.05))
+                send_spheres(("127.0.0.1", port), spheres, sock=s)
+
+    thread = threading.Thread(target=publish, daemon=True)
+    thread.start()
+    out = tmp_path / "live"
+    try:
+        rc = run_controller(["--scenario", "grasp_static_obstacle", "--robot", "franka",
+                             "--host", host, "--yes", "--no-realtime-kernel", "--out", str(out),
+                             "--quiet", "--obstacles-from", f"127.0.0.1:{port}",
+                             "--obstacle-slots", "2"])  # fmt: skip
+    finally:
+        stop.set()
+        thread.join(2)
+    s = json.loads((out / "summary.json").read_text())
+    by = s["obstacle_feed_rejected_by"]
+    print(f"\nlive feed: {s['live_obstacles']}, rejected {by}, clearance "
+          f"{s['min_clearance_m']}, goal {1e3 * s['goal_position_error_m']:.1f} mm")  # fmt: skip
+    assert rc == 0 and s["success"]
+    assert s["live_obstacles"]["received"] > 500 and by["non_finite"] > 0
+    assert by["outside"] > 0  # sphere 1, each time it is sent
+    assert s["min_clearance_m"] >= s["safety_margin_m"] - 0.002
+    log = np.load(out / "log.npz")
+    near = np.linalg.norm(log["obstacle_position"][:, 0] - [0.30, -0.12, 0.19], axis=1)
+    assert near.max() < 1e-9  # the NaN readings never reached the controller
