@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from importlib.resources import files
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -13,8 +14,8 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 T = TypeVar("T", bound=BaseModel)
 
-#: The repository's `configs/` folder (the project is installed editable; see README).
-CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
+#: The shipped `configs/` (package data: the repository's folder in an editable install).
+CONFIG_DIR = Path(str(files("configs")))
 
 
 class ConfigError(ValueError):

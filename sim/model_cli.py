@@ -9,11 +9,12 @@ Bad input gets one line naming the argument or file and the reason, exit code 2,
 from __future__ import annotations
 
 import sys
+from importlib.resources import files
 from pathlib import Path
 
 from sim.cli_parser import EXIT_BAD_INPUT, OneLineParser, output_problem
 
-PRETRAINED_DIR = Path(__file__).resolve().parents[1] / "model" / "pretrained"
+PRETRAINED_DIR = Path(str(files("model"))) / "pretrained"  # the shipped skills (package data)
 
 
 def _fail(prog: str, msg: str) -> int:
