@@ -21,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from controller.controller import PARTS, CartesianController
+from controller.controller import CartesianController
 from controller.interface import ObstacleState
 from controller.obstacle_feed import ObstacleFeed
 from controller.quaternion import matrix_to_quat, quat_angle
@@ -32,6 +32,7 @@ from replanning.replan_loop import AsyncReplans, rate_while_moving
 from robots.franka import FrankaRobot, RobotError
 from robots.live_obstacles import LiveObstacles
 from sim.run_checks import start_overlap_problem
+from sim.run_log import RunLog
 from sim.run_scenario import TAIL_US, RunResult, _with_speed, plan_motion, summarise
 from sim.scenario import Scenario
 
@@ -94,9 +95,8 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResu
     q, dq = robot.read_joint_state()
     ctrl.dyn.update(q, dq)
     ctrl.set_path(motion.path)
-    log = _empty_log(n, len(obstacles.specs) if live is None else live.slots)
-    parts = {p: np.zeros(n) for p in PARTS}
-    tcp_rotation = np.zeros((n, 3, 3))
+    rec = RunLog(n, len(obstacles.specs) if live is None else live.slots)
+    log = rec.arrays
     stop_reason, count = "", 0
     gc_was_enabled = gc.isenabled()
     gc.disable()
@@ -120,20 +120,7 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResu
                 r0 = time.perf_counter()
                 replans.step(count, ctrl, seen, budget_us=dt * 1e6 - (r0 - c0) * 1e6 - TAIL_US)
                 log["replan_us"][count] = (time.perf_counter() - r0) * 1e6
-            log["time"][count] = t
-            log["q"][count], log["dq"][count], log["tau"][count] = q, dq, info.tau
-            log["command_pose"][count] = np.r_[info.command_position, info.command_quat]
-            log["tcp_pose"][count, :3] = info.tcp_position
-            tcp_rotation[count] = info.tcp_rotation
-            log["clearance"][count] = info.min_clearance
-            log["table_clearance"][count] = info.table_clearance
-            log["qp_pairs"][count] = info.n_pairs
-            log["fallback"][count], log["relaxed"][count] = info.fallback, info.relaxed
-            log["qp_obstacle_active"][count] = info.obstacle_active
-            log["step_us"][count] = step_us
-            log["obstacle_position"][count] = seen.position
-            for p, v in info.part_us.items():
-                parts[p][count] = v
+            rec.record(count, t, q, dq, info, seen.position, step_us)
             log["cycle_us"][count] = (time.perf_counter() - c0) * 1e6
             count += 1
     except KeyboardInterrupt:
@@ -151,11 +138,7 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResu
         if replans is not None:
             replans.finish()
         raise RobotError(stop_reason or f"robot at {host}: no control cycle ran")
-    log = {key: v[:count] if key != "rss_mb" else v for key, v in log.items()}
-    for p in PARTS:
-        log[f"part_us_{p}"] = parts[p][:count]
-    log["obstacle_radius"] = obstacles.radius.copy() if live is None else seen.radius.copy()
-    log["tcp_pose"][:, 3:] = matrix_to_quat(tcp_rotation[:count]) if count else np.zeros((0, 4))
+    log = rec.finish(obstacles.radius if live is None else seen.radius, count)
     try:
         q_end, _ = robot.read_joint_state()
     except RobotError:
@@ -202,33 +185,3 @@ def _start(host, model, cfg, q0, confirm, realtime_kernel) -> FrankaRobot:
         raise NotConfirmedError("the arm was not moved")
     robot.move_to(q0, START_SPEED)
     return robot
-
-
-def _empty_log(n: int, k_obs: int) -> dict[str, np.ndarray]:
-    """The log's arrays for n cycles (the keys of a simulated run's, contacts left False: a
-    robot does not report them), every page written now."""
-    log = {
-        "time": np.zeros(n),
-        "q": np.zeros((n, 7)),
-        "dq": np.zeros((n, 7)),
-        "tau": np.zeros((n, 7)),
-        "command_pose": np.zeros((n, 7)),
-        "tcp_pose": np.zeros((n, 7)),
-        "clearance": np.full(n, np.inf),
-        "table_clearance": np.full(n, np.inf),
-        "qp_pairs": np.zeros(n, dtype=np.int16),
-        "fallback": np.zeros(n, dtype=bool),
-        "relaxed": np.zeros(n, dtype=bool),
-        "qp_obstacle_active": np.zeros(n, dtype=bool),
-        "obstacle_contact": np.zeros(n, dtype=bool),
-        "table_contact": np.zeros(n, dtype=bool),
-        "step_us": np.zeros(n),
-        "obstacle_position": np.zeros((n, k_obs, 3)),
-        "cycle_us": np.zeros(n),
-        "replan_us": np.zeros(n),
-        "rss_mb": np.full((n // 1000 + 1, 2), np.nan),
-    }
-    for a in log.values():
-        if a.size:
-            a.fill(a.flat[0])
-    return log

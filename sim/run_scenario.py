@@ -12,7 +12,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
-from controller.controller import PARTS, CartesianController
+from controller.controller import CartesianController
 from controller.ik import solve_ik
 from controller.interface import ObstacleState
 from controller.obstacle_feed import ObstacleFeed
@@ -29,6 +29,7 @@ from sim.mujoco_robot import MujocoPanda
 from sim.panda_scene import build_scene
 from sim.resident_memory import resident_mb
 from sim.run_checks import start_overlap_problem
+from sim.run_log import RunLog
 from sim.scenario import GeodesicPath, Scenario
 
 DEADLINE_US = 1000.0
@@ -192,34 +193,11 @@ def _run(
             replans = LockstepReplans(motion.replanner, motion.replan_steps)
 
     feed = ObstacleFeed()  # what the controller and the planner see: checked (NaN rejected)
-    log = {
-        "time": np.zeros(n),
-        "q": np.zeros((n, 7)),
-        "dq": np.zeros((n, 7)),
-        "tau": np.zeros((n, 7)),
-        "command_pose": np.zeros((n, 7)),
-        "tcp_pose": np.zeros((n, 7)),
-        "clearance": np.full(n, np.inf),
-        "table_clearance": np.full(n, np.inf),  # the capsules' smallest distance to the table top
-        "qp_pairs": np.zeros(n, dtype=np.int16),
-        "fallback": np.zeros(n, dtype=bool),
-        "relaxed": np.zeros(n, dtype=bool),  # of the fallbacks: the relaxed QP's torque sent
-        "qp_obstacle_active": np.zeros(n, dtype=bool),  # an obstacle-distance row bound
-        "obstacle_contact": np.zeros(n, dtype=bool),  # an obstacle touches the arm (MuJoCo)
-        "table_contact": np.zeros(n, dtype=bool),  # the arm touches the table (MuJoCo)
-        "step_us": np.zeros(n),
-        "obstacle_position": np.zeros((n, k_obs, 3)),
-        "cycle_us": np.zeros(n),  # the whole iteration: re-plan poll, control step, sim step
-        "replan_us": np.zeros(n),  # of it: asking for, polling and switching in re-plans
-    }
-    log["rss_mb"] = np.full((n // 1000 + 1, 2), np.nan)  # each second: this process, the planner's
+    rec = RunLog(n, k_obs)
+    log = rec.arrays
     planner_pid = replans.proc.pid if isinstance(replans, AsyncReplans) else None
     cycle_start = np.zeros(n)
-    tcp_rotation = np.zeros((n, 3, 3))
-    parts = {p: np.zeros(n) for p in PARTS}
-    for a in (*log.values(), cycle_start, tcp_rotation, *parts.values()):
-        if a.size:  # every page written now: no first-touch page faults inside the loop
-            a.fill(a.flat[0])
+    cycle_start.fill(0.0)  # every page written now
     replaced = sc.replace_path is None
     contacts_now: set[tuple[int, int]] = set()
     collisions = contact_steps = 0
@@ -280,24 +258,7 @@ def _run(
             log["table_contact"][i] = bool(on_table)
             table_now = on_table
 
-            log["time"][i] = t
-            log["q"][i], log["dq"][i], log["tau"][i] = q, dq, info.tau
-            log["command_pose"][i, :3], log["command_pose"][i, 3:] = (
-                info.command_position,
-                info.command_quat,
-            )
-            log["tcp_pose"][i, :3] = info.tcp_position
-            tcp_rotation[i] = info.tcp_rotation  # to quaternions after the loop, all at once
-            log["clearance"][i] = info.min_clearance
-            log["table_clearance"][i] = info.table_clearance
-            log["qp_pairs"][i] = info.n_pairs
-            log["fallback"][i] = info.fallback
-            log["relaxed"][i] = info.relaxed
-            log["qp_obstacle_active"][i] = info.obstacle_active
-            log["step_us"][i] = step_us
-            log["obstacle_position"][i] = obs.position
-            for p, v in info.part_us.items():
-                parts[p][i] = v
+            rec.record(i, t, q, dq, info, obs.position, step_us)
             log["cycle_us"][i] = (time.perf_counter() - c0) * 1e6
             if live is not None:
                 live.step(i)
@@ -312,10 +273,7 @@ def _run(
             gc.enable()
         if live is not None:
             live.close()
-    for p in PARTS:
-        log[f"part_us_{p}"] = parts[p]
-    log["obstacle_radius"] = obstacles.radius.copy()
-    log["tcp_pose"][:, 3:] = matrix_to_quat(tcp_rotation)  # one scipy call (176 us each inside)
+    log = rec.finish(obstacles.radius)
 
     q_end, _ = robot.read_joint_state()
     ctrl.dyn.update(q_end, np.zeros(7))
