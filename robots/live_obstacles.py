@@ -35,6 +35,8 @@ import numpy as np
 from controller.interface import ObstacleState
 
 FAR = 1e3  # m: where a slot that has never been seen is (beyond any influence distance)
+# m: the box (robot base frame) a perceived sphere's centre must lie in: a Franka reaches 0.86 m
+WORKSPACE = (np.array([-1.5, -1.5, -0.5]), np.array([1.5, 1.5, 2.0]))
 MAX_DATAGRAM = 65536
 
 

@@ -40,8 +40,9 @@ def _run_controller_parser() -> argparse.ArgumentParser:
         "--obstacles-from",
         default=None,
         metavar="HOST:PORT",
-        help="with --robot franka: take the obstacles from a perception feed, UDP datagrams to "
-        "this address (robots/live_obstacles.py has the format), instead of the scenario's",
+        help="with --realtime or --robot franka: take the obstacles from a perception feed, UDP "
+        "datagrams to this address (robots/live_obstacles.py has the format), instead of the "
+        "scenario's",
     )
     p.add_argument("--obstacle-slots", type=int, default=4,
                    help="with --obstacles-from: how many spheres it may name (ids 0..N-1)")
@@ -101,8 +102,9 @@ def run_controller(argv: list[str] | None = None) -> int:
             raise ConfigError("--host: needed with --robot franka (the robot's address)")
         if args.host and not on_franka:
             raise ConfigError("--host: only with --robot franka")
-        if args.obstacles_from is not None and not on_franka:
-            raise ConfigError("--obstacles-from: only with --robot franka")
+        if args.obstacles_from is not None and not (on_franka or args.realtime):
+            raise ConfigError("--obstacles-from: only with --realtime or --robot franka (a live "
+                              "feed keeps the wall clock)")
         if args.obstacle_slots < 1:
             raise ConfigError(f"--obstacle-slots: must be at least 1 (got {args.obstacle_slots})")
         cfg = load_robot_config(robot_file)
@@ -121,7 +123,9 @@ def run_controller(argv: list[str] | None = None) -> int:
             viewer = False
     if on_franka:
         return _run_on_franka(args, scenario, cfg, out)
+    perceived = None
     try:
+        perceived = perception_feed(args)
         result = run_scenario(
             scenario,
             cfg,
@@ -132,6 +136,7 @@ def run_controller(argv: list[str] | None = None) -> int:
             realtime=args.realtime or viewer,  # a viewer shows the motion at its own pace
             pin=args.pin,
             viewer=viewer,
+            perceived=perceived,
         )
     except ConfigError as exc:  # e.g. a skill or a demo group that is not there
         print(f"run-controller: error: {exc}", file=sys.stderr)
@@ -139,6 +144,9 @@ def run_controller(argv: list[str] | None = None) -> int:
     except ValueError as exc:  # e.g. an unreachable start pose
         print(f"run-controller: error: {args.scenario}: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    finally:
+        if perceived is not None:
+            perceived.close()
     video = not args.no_video
     try:
         write_run(out, result.summary, result.log,
@@ -186,9 +194,21 @@ def robot_file_of(arg: str | None) -> tuple[Path, bool]:
     return Path(arg), False
 
 
+def perception_feed(args):
+    """The LiveObstacles listening where --obstacles-from says (None without it); ConfigError
+    for an address that is not HOST:PORT, ValueError for one it cannot listen on."""
+    if args.obstacles_from is None:
+        return None
+    from robots.live_obstacles import LiveObstacles
+
+    host, _, port = args.obstacles_from.rpartition(":")
+    if not host or not port.isdigit():
+        raise ConfigError(f"--obstacles-from: {args.obstacles_from!r} is not HOST:PORT")
+    return LiveObstacles(host, int(port), args.obstacle_slots)
+
+
 def _run_on_franka(args, scenario, cfg, out: Path) -> int:
     """run-controller --robot franka: the scenario on the FR3 at --host (sim.franka_run)."""
-    from robots.live_obstacles import LiveObstacles
     from sim.franka_run import NotConfirmedError, run_franka
     from sim.run_output import write_run
     from sim.scenario import resolve_scenario_path
@@ -203,11 +223,7 @@ def _run_on_franka(args, scenario, cfg, out: Path) -> int:
 
     live = None
     try:
-        if args.obstacles_from is not None:
-            host, _, port = args.obstacles_from.rpartition(":")
-            if not host or not port.isdigit():
-                raise ConfigError(f"--obstacles-from: {args.obstacles_from!r} is not HOST:PORT")
-            live = LiveObstacles(host, int(port), args.obstacle_slots)
+        live = perception_feed(args)
         source = str(resolve_scenario_path(args.scenario))
         result = run_franka(scenario, cfg, args.host, args.seed, ask,
                             realtime_kernel=not args.no_realtime_kernel, source=source,

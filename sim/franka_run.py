@@ -30,15 +30,13 @@ from controller.robot_model import build_robot_model
 from model.config_io import ConfigError
 from replanning.replan_loop import AsyncReplans, rate_while_moving
 from robots.franka import FrankaRobot, RobotError
-from robots.live_obstacles import LiveObstacles
+from robots.live_obstacles import WORKSPACE, LiveObstacles
 from sim.run_checks import start_overlap_problem
 from sim.run_log import RunLog
 from sim.run_scenario import TAIL_US, RunResult, _with_speed, plan_motion, summarise
 from sim.scenario import Scenario
 
 START_SPEED = 0.1  # of libfranka's top joint dynamics, for the move to the start
-# m: the box (robot base frame) a live obstacle's centre must lie in: a Franka reaches 0.86 m
-WORKSPACE = (np.array([-1.5, -1.5, -0.5]), np.array([1.5, 1.5, 2.0]))
 
 
 class NotConfirmedError(Exception):

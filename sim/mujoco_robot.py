@@ -56,6 +56,12 @@ class MujocoPanda:
             self.data.mocap_pos[self._mocap_ids[:k]] = obs.position
         self._obstacles = obs
 
+    def set_obstacle_radii(self, radius: np.ndarray) -> None:
+        """Resize the obstacle spheres (a perception feed's spheres change size as it sees them)."""
+        ids = self.scene.obstacle_geom_ids[: len(radius)]
+        self.model.geom_size[ids, 0] = radius
+        self.model.geom_rbound[ids] = radius
+
     def step(self) -> None:
         mujoco.mj_step(self.model, self.data)
 

@@ -23,6 +23,7 @@ from controller.robot_model import RobotModel, build_robot_model
 from model.config_io import ConfigError
 from replanning.replan_loop import AsyncReplans, LockstepReplans, rate_while_moving
 from replanning.replanner import Replanner, ReplanSettings
+from robots.live_obstacles import WORKSPACE, LiveObstacles
 from sim.fault_report import fault_report
 from sim.faults import FaultInjector
 from sim.mujoco_robot import MujocoPanda
@@ -132,6 +133,7 @@ def run_scenario(
     realtime: bool = False,
     pin: bool = False,
     viewer: bool = False,
+    perceived: LiveObstacles | None = None,
 ) -> RunResult:
     """Simulate `sc` for its duration with the safety-filtered controller at 1 kHz.
 
@@ -142,9 +144,14 @@ def run_scenario(
     scenario file in error messages. `viewer`: MuJoCo's passive viewer shows the run (the
     caller checks that a display exists, sim.live_viewer). BLAS and OpenMP run single-threaded
     meanwhile: their worker threads gain nothing on the loop's small matrices and, on a pinned
-    core, stall it."""
+    core, stall it.
+    `perceived` (realtime only): the obstacles are those a perception process sends
+    (robots.live_obstacles), not the scenario's; the scene's spheres show them."""
+    if perceived is not None and not realtime:
+        raise ValueError("obstacles from a live feed need the wall clock (realtime)")
     with threadpool_limits(limits=1):
-        return _run(sc, cfg, seed, distance_constraints, progress, source, realtime, pin, viewer)
+        return _run(sc, cfg, seed, distance_constraints, progress, source, realtime, pin, viewer,
+                    perceived)  # fmt: skip
 
 
 def _run(
@@ -157,6 +164,7 @@ def _run(
     realtime: bool,
     pin: bool,
     viewer: bool = False,
+    perceived: LiveObstacles | None = None,
 ) -> RunResult:
     cfg = _with_speed(cfg, sc)
     panda = build_robot_model(cfg)
@@ -167,10 +175,17 @@ def _run(
     track = obstacles.track(np.arange(n) * dt)  # every step's obstacle state, before the loop
     faults = FaultInjector(sc.faults, dt, seed)
     faults.hide_until_they_appear(track)
-    motion = plan_motion(sc, cfg, panda, track.state(0), source or sc.name)
-    if (why := start_overlap_problem(cfg, motion.q0, track.state(0), sc.safety_margin)) is not None:
+    # what the controller and the planner see: checked (NaN rejected; a perceived sphere also
+    # when stale or outside the workspace)
+    feed = ObstacleFeed(None if perceived is None else WORKSPACE)
+    first = track.state(0) if perceived is None else feed.accept(*perceived.read())
+    if perceived is not None:
+        k_obs = perceived.slots
+    motion = plan_motion(sc, cfg, panda, first, source or sc.name)
+    if (why := start_overlap_problem(cfg, motion.q0, first, sc.safety_margin)) is not None:
         raise ConfigError(f"{source or sc.name}: {why}")
-    scene = build_scene(cfg, obstacles.radius.tolist())
+    scene = build_scene(cfg, (obstacles.radius if perceived is None else first.radius).tolist())
+    radii = first.radius.copy()
     robot = MujocoPanda(scene)
     robot.set_joint_state(motion.q0)
     live = None
@@ -192,7 +207,6 @@ def _run(
         else:
             replans = LockstepReplans(motion.replanner, motion.replan_steps)
 
-    feed = ObstacleFeed()  # what the controller and the planner see: checked (NaN rejected)
     rec = RunLog(n, k_obs)
     log = rec.arrays
     planner_pid = replans.proc.pid if isinstance(replans, AsyncReplans) else None
@@ -220,7 +234,13 @@ def _run(
                 ctrl.set_path(PosePath.from_waypoints(np.array(sc.replace_path.poses), cfg.timing))
                 goal = np.array(sc.replace_path.poses[-1])
                 replaced = True
-            obs = track.state(i)
+            if perceived is None:
+                obs = track.state(i)
+            else:  # the spheres as perceived now, checked
+                obs = feed.accept(*perceived.read())
+                if not np.array_equal(obs.radius, radii):
+                    robot.set_obstacle_radii(obs.radius)
+                    radii = obs.radius.copy()
             robot.set_obstacles(obs)
             if faults:
                 if replans is not None:
@@ -228,7 +248,8 @@ def _run(
                         replans.kill()
                     replans.delay = faults.planner_delay(i)
                 ctrl.force_infeasible = faults.qp_infeasible(i)
-            seen = feed.accept(faults.obstacle_feed(i, robot.read_obstacles()))
+            seen = (feed.accept(faults.obstacle_feed(i, robot.read_obstacles()))
+                    if perceived is None else obs)  # fmt: skip
             if replans is not None and i > 0 and not realtime:
                 r0 = time.perf_counter()
                 replans.step(i, ctrl, seen)
@@ -273,7 +294,7 @@ def _run(
             gc.enable()
         if live is not None:
             live.close()
-    log = rec.finish(obstacles.radius)
+    log = rec.finish(obstacles.radius if perceived is None else radii)
 
     q_end, _ = robot.read_joint_state()
     ctrl.dyn.update(q_end, np.zeros(7))
@@ -286,7 +307,7 @@ def _run(
     )
     summary["skill"] = sc.skill
     summary["goal_pose"] = [float(v) for v in goal]
-    summary["obstacle_radius_m"] = obstacles.radius.tolist()
+    summary["obstacle_radius_m"] = log["obstacle_radius"].tolist()
     if replans is not None:
         summary["planner"] = replans.finish()
         summary["planner"]["rate_hz_while_moving"] = rate_while_moving(
@@ -296,6 +317,11 @@ def _run(
     if realtime:
         summary["control"].update(realtime_figures(cycle_start, log["cycle_us"], dt))
     summary["obstacle_feed_rejected"] = feed.rejected
+    if perceived is not None:
+        summary["obstacle_feed_rejected_by"] = dict(feed.rejected_by)
+        summary["live_obstacles"] = {"address": list(perceived.address),
+                                     "received": perceived.received,
+                                     "malformed": perceived.malformed}  # fmt: skip
     if faults:
         summary["faults"] = fault_report(faults, summary, log, feed, cfg, sc)
     summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
