@@ -7,8 +7,9 @@ its next cycle (`SimpleTorqueMotion`). The robot adds gravity to what it is sent
 sent is the controller's minus the model's gravity g(q) (the controller's torque holds g). The
 robot ramps each torque step to at most `max_delta_tau` (the robot file's torque-rate limit times
 the control period), and stops the motion when no torque arrives for `signal_timeout`. A state
-whose time has not moved for STALE_S means the connection is gone: reading then raises
-RobotError, whose one-line message the caller reports.
+whose time has not moved for STALE_S means the connection is gone, and a motion the robot ended
+itself (a reflex, the watchdog) shows in `check_motion`: both raise RobotError, whose one-line
+message the caller reports.
 
 On a kernel without real-time capabilities (a desktop, a CI machine, franky-sim) libfranka must
 be told to ignore them (`realtime=False`); a real robot runs with them enforced.
@@ -24,7 +25,8 @@ import pinocchio as pin
 
 from controller.robot_model import RobotModel
 
-STALE_S = 0.05  # s: no new state for this long (libfranka sends one every 1 ms): connection lost
+STALE_S = 0.25  # s: no new state for this long (libfranka sends one every 1 ms): connection lost
+CYCLE = 0.001  # s: libfranka's control cycle (max_delta_tau is per cycle)
 PREEMPTED = "preempted"  # libfranka's word for a motion ended by a stop command
 
 
@@ -44,7 +46,7 @@ class FrankaRobot:
         signal_timeout: float = 0.05,
     ) -> None:
         """model: the arm's Pinocchio model (its gravity is taken off the torque sent);
-        torque_step: Nm, the largest change of the sent torque per 1 ms cycle."""
+        torque_step: Nm, the largest change of the sent torque per 1 ms cycle (CYCLE)."""
         import franky  # imported here: only a run on the Franka needs libfranka
 
         self._franky = franky
@@ -92,7 +94,12 @@ class FrankaRobot:
         cycle); RobotError if it does not within `timeout`."""
         t0 = time.perf_counter()
         while True:
-            if float(self.robot.state.time.to_sec()) != self._time:
+            try:
+                now = float(self.robot.state.time.to_sec())
+            except Exception as exc:
+                raise RobotError(f"robot at {self.host}: reading its state failed: "
+                                 f"{exc}") from None  # fmt: skip
+            if now != self._time:
                 return
             if time.perf_counter() - t0 > timeout:
                 raise self._lost(time.perf_counter() - self._seen_at)
@@ -119,6 +126,17 @@ class FrankaRobot:
         except Exception as exc:
             raise RobotError(f"robot at {self.host}: the torque motion did not start: "
                              f"{exc}") from None
+
+    def check_motion(self) -> None:
+        """RobotError if the torque motion is no longer running (the robot ended it: a reflex,
+        its watchdog, a lost connection), with the robot's reason."""
+        if self._motion is None or self.robot.is_in_control:
+            return
+        try:
+            self.robot.poll_motion()  # raises the error the motion ended with
+        except Exception as exc:
+            raise RobotError(f"robot at {self.host}: the robot ended the motion: {exc}") from None
+        raise RobotError(f"robot at {self.host}: the robot ended the motion")
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """g(q) (7,) Nm of the model: what the robot adds to the torque it is sent."""

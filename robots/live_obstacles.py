@@ -19,12 +19,14 @@ once (`read`): a slot never seen is far away and at rest; one whose reading is o
 `max_age` is marked stale, and the controller's ObstacleFeed, given that and the workspace box,
 rejects stale, non-finite and out-of-workspace readings (counted) and keeps the last valid state
 in their place. A datagram that is not such an object, or a sphere with a bad id, is dropped and
-counted in `malformed`. Received on a thread of its own: the 1 kHz loop only copies arrays.
+counted in `malformed`, as is one stamped with no finite time or more than AHEAD_S ahead of the
+control PC's clock. Received on a thread of its own: the 1 kHz loop only copies arrays.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import socket
 import threading
 import time
@@ -38,6 +40,7 @@ FAR = 1e3  # m: where a slot that has never been seen is (beyond any influence d
 # m: the box (robot base frame) a perceived sphere's centre must lie in: a Franka reaches 0.86 m
 WORKSPACE = (np.array([-1.5, -1.5, -0.5]), np.array([1.5, 1.5, 2.0]))
 MAX_DATAGRAM = 65536
+AHEAD_S = 1.0  # s: a stamp further ahead of this machine's clock is no time (e.g. milliseconds)
 
 
 class LiveObstacles:
@@ -55,7 +58,7 @@ class LiveObstacles:
             self._sock.bind((host, port))
         except OSError as exc:
             self._sock.close()
-            raise ValueError(f"obstacle feed: cannot listen on {host}:{port} ({exc})") from None
+            raise ValueError(f"cannot listen on {host}:{port} ({exc})") from None
         self._sock.settimeout(0.1)
         self.address: tuple[str, int] = self._sock.getsockname()
         self._position = np.full((slots, 3), FAR)
@@ -87,7 +90,9 @@ class LiveObstacles:
             spheres = msg["spheres"]
             if not isinstance(spheres, list):
                 raise TypeError("spheres is not a list")
-        except (ValueError, KeyError, TypeError):
+            if not (math.isfinite(stamp) and stamp <= time.time() + AHEAD_S):
+                raise ValueError("no time, or a time to come")
+        except (ValueError, KeyError, TypeError, OverflowError, RecursionError):
             self.malformed += 1
             return
         self.received += 1
@@ -99,7 +104,7 @@ class LiveObstacles:
                 radius = float(sp["radius"])
                 if not 0 <= k < self.slots:
                     raise ValueError(f"id {k} outside 0..{self.slots - 1}")
-            except (ValueError, KeyError, TypeError, AttributeError):
+            except (ValueError, KeyError, TypeError, AttributeError, OverflowError):
                 self.malformed += 1
                 continue
             with self._lock:

@@ -44,8 +44,8 @@ def _run_controller_parser() -> argparse.ArgumentParser:
         "datagrams to this address (robots/live_obstacles.py has the format), instead of the "
         "scenario's",
     )
-    p.add_argument("--obstacle-slots", type=int, default=4,
-                   help="with --obstacles-from: how many spheres it may name (ids 0..N-1)")
+    p.add_argument("--obstacle-slots", type=int, default=None,
+                   help="with --obstacles-from: how many spheres it may name (ids 0..N-1; 4)")
     p.add_argument(
         "--no-realtime-kernel",
         action="store_true",
@@ -105,8 +105,17 @@ def run_controller(argv: list[str] | None = None) -> int:
         if args.obstacles_from is not None and not (on_franka or args.realtime):
             raise ConfigError("--obstacles-from: only with --realtime or --robot franka (a live "
                               "feed keeps the wall clock)")
-        if args.obstacle_slots < 1:
+        if args.obstacle_slots is not None and args.obstacles_from is None:
+            raise ConfigError("--obstacle-slots: only with --obstacles-from")
+        if args.obstacle_slots is not None and args.obstacle_slots < 1:
             raise ConfigError(f"--obstacle-slots: must be at least 1 (got {args.obstacle_slots})")
+        for flag, given in (("--yes", args.yes), ("--no-realtime-kernel", args.no_realtime_kernel)):
+            if given and not on_franka:
+                raise ConfigError(f"{flag}: only with --robot franka")
+        for flag, given in (("--realtime", args.realtime), ("--pin", args.pin),
+                            ("--viewer", args.viewer)):  # fmt: skip
+            if given and on_franka:
+                raise ConfigError(f"{flag}: not with --robot franka (it keeps its own clock)")
         cfg = load_robot_config(robot_file)
         check_robot(cfg, str(robot_file))
         check_scenario(scenario, cfg, str(resolve_scenario_path(args.scenario)))
@@ -202,9 +211,13 @@ def perception_feed(args):
     from robots.live_obstacles import LiveObstacles
 
     host, _, port = args.obstacles_from.rpartition(":")
-    if not host or not port.isdigit():
-        raise ConfigError(f"--obstacles-from: {args.obstacles_from!r} is not HOST:PORT")
-    return LiveObstacles(host, int(port), args.obstacle_slots)
+    if not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ConfigError(f"--obstacles-from: {args.obstacles_from!r} is not HOST:PORT (a port "
+                          "from 1 to 65535)")  # fmt: skip
+    try:
+        return LiveObstacles(host, int(port), args.obstacle_slots or 4)
+    except ValueError as exc:
+        raise ConfigError(f"--obstacles-from: {exc}") from None
 
 
 def _run_on_franka(args, scenario, cfg, out: Path) -> int:
@@ -218,7 +231,8 @@ def _run_on_franka(args, scenario, cfg, out: Path) -> int:
             return True
         try:
             return input(f"run-controller: {question} [y/N] ").strip().lower() in ("y", "yes")
-        except EOFError:
+        except (EOFError, KeyboardInterrupt):
+            print(file=sys.stderr)
             return False
 
     live = None
@@ -236,6 +250,9 @@ def _run_on_franka(args, scenario, cfg, out: Path) -> int:
         return EXIT_BAD_INPUT
     except RuntimeError as exc:  # robots.franka.RobotError: unreachable, or lost at once
         print(f"run-controller: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:  # before the control loop (it handles its own): nothing to write
+        print("run-controller: interrupted before the run began", file=sys.stderr)
         return 1
     finally:
         if live is not None:

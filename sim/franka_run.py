@@ -29,14 +29,16 @@ from controller.robot_config import RobotConfig
 from controller.robot_model import build_robot_model
 from model.config_io import ConfigError
 from replanning.replan_loop import AsyncReplans, rate_while_moving
-from robots.franka import FrankaRobot, RobotError
+from robots.franka import CYCLE, FrankaRobot, RobotError
 from robots.live_obstacles import WORKSPACE, LiveObstacles
+from sim.resident_memory import resident_mb
 from sim.run_checks import start_overlap_problem
 from sim.run_log import RunLog
 from sim.run_scenario import TAIL_US, RunResult, _with_speed, plan_motion, summarise
 from sim.scenario import Scenario
 
 START_SPEED = 0.1  # of libfranka's top joint dynamics, for the move to the start
+CHECK_EVERY = 10  # cycles between looks at whether the robot still runs the motion (13 us)
 
 
 class NotConfirmedError(Exception):
@@ -62,6 +64,9 @@ def run_franka(
 
 
 def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResult:
+    if cfg.control_period != CYCLE:
+        raise ConfigError(f"control_period: a Franka is controlled every {CYCLE} s "
+                          f"(the robot file has {cfg.control_period})")  # fmt: skip
     cfg = _with_speed(cfg, sc)
     model = build_robot_model(cfg)
     obstacles = sc.scripted_obstacles(seed)
@@ -83,64 +88,27 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResu
     # the planner process is forked before franky's threads and sockets exist
     replans = None if motion.replanner is None else AsyncReplans(motion.replanner,
                                                                   motion.replan_steps)  # fmt: skip
+    planner: dict | None = None
     try:
         robot = _start(host, model, cfg, motion.q0, confirm, realtime_kernel)
-    except BaseException:
+        ctrl = CartesianController(cfg, model, sc.safety_margin)
+        rec = RunLog(n, len(obstacles.specs) if live is None else live.slots)
+        count, stop_reason, seen = _loop(robot, ctrl, motion, replans, rec, seen_at, sc, dt)
+        if count == 0:
+            raise RobotError(stop_reason or f"robot at {host}: no control cycle ran")
         if replans is not None:
-            replans.finish()
-        raise
-    ctrl = CartesianController(cfg, model, sc.safety_margin)
-    q, dq = robot.read_joint_state()
-    ctrl.dyn.update(q, dq)
-    ctrl.set_path(motion.path)
-    rec = RunLog(n, len(obstacles.specs) if live is None else live.slots)
-    log = rec.arrays
-    stop_reason, count = "", 0
-    gc_was_enabled = gc.isenabled()
-    gc.disable()
-    robot.start_torque()
-    t_start = robot.time
-    try:
-        while count < n:
-            robot.wait_for_cycle()
-            c0 = time.perf_counter()
-            q, dq = robot.read_joint_state()
-            t = robot.time - t_start
-            k = min(round(t / dt), n - 1)  # the scenario's step at the robot's time
-            if t >= sc.duration:
-                break
-            seen = seen_at(k)
-            t0 = time.perf_counter()
-            info = ctrl.step(q, dq, seen)
-            step_us = (time.perf_counter() - t0) * 1e6
-            robot.write_torque(info.tau)
-            if replans is not None:
-                r0 = time.perf_counter()
-                replans.step(count, ctrl, seen, budget_us=dt * 1e6 - (r0 - c0) * 1e6 - TAIL_US)
-                log["replan_us"][count] = (time.perf_counter() - r0) * 1e6
-            rec.record(count, t, q, dq, info, seen.position, step_us)
-            log["cycle_us"][count] = (time.perf_counter() - c0) * 1e6
-            count += 1
-    except KeyboardInterrupt:
-        stop_reason = "interrupted (Ctrl-C)"
-    except RobotError as exc:
-        stop_reason = str(exc)
-    except Exception as exc:  # a fault of the loop: the robot must still be stopped
-        stop_reason = f"{type(exc).__name__}: {exc}"
+            planner = replans.finish()
+            planner["rate_hz_while_moving"] = rate_while_moving(
+                replans.answer_steps, rec["obstacle_position"][:count], dt
+            )
     finally:
-        why = robot.stop()
-        if gc_was_enabled:
-            gc.enable()
-    stop_reason = stop_reason or (why or "")
-    if count == 0:
-        if replans is not None:
-            replans.finish()
-        raise RobotError(stop_reason or f"robot at {host}: no control cycle ran")
+        if replans is not None and planner is None:
+            replans.finish()  # the planner process ends with the run, however it ends
     log = rec.finish(obstacles.radius if live is None else seen.radius, count)
     try:
         q_end, _ = robot.read_joint_state()
     except RobotError:
-        q_end = log["q"][-1] if count else motion.q0
+        q_end = log["q"][-1]
     ctrl.dyn.update(q_end, np.zeros(7))
     goal = motion.goal
     pos_err = float(np.linalg.norm(ctrl.dyn.tcp_position - goal[:3]))
@@ -164,22 +132,73 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResu
                                      "malformed": live.malformed}  # fmt: skip
     summary["control"]["mode"] = "robot"
     summary["control"]["cycles"] = count
-    if replans is not None:
-        summary["planner"] = replans.finish()
-        summary["planner"]["rate_hz_while_moving"] = rate_while_moving(
-            replans.answer_steps, log["obstacle_position"], dt
-        )
+    if planner is not None:
+        summary["planner"] = planner
     return RunResult(summary, log)
 
 
+def _loop(robot, ctrl, motion, replans, rec, seen_at, sc, dt):
+    """The control cycles on the robot's clock until the scenario's end or a fault: (cycles
+    run, why it stopped early or "", the obstacles last seen). The motion is stopped (the robot
+    brakes and holds) however the loop ends."""
+    log = rec.arrays
+    stop_reason, count, seen = "", 0, None
+    q, dq = robot.read_joint_state()
+    ctrl.dyn.update(q, dq)
+    ctrl.set_path(motion.path)
+    gc_was_enabled = gc.isenabled()
+    try:
+        robot.start_torque()
+        gc.disable()  # a 1 kHz loop must not be paused by the collector
+        t_start = robot.time
+        while count < len(log["time"]):
+            robot.wait_for_cycle()
+            c0 = time.perf_counter()
+            q, dq = robot.read_joint_state()
+            t = robot.time - t_start
+            if t >= sc.duration:
+                break
+            if count % CHECK_EVERY == 0:
+                robot.check_motion()
+                if count % 1000 == 0:
+                    log["rss_mb"][count // 1000] = (resident_mb(), np.nan)
+            seen = seen_at(min(round(t / dt), len(log["time"]) - 1))  # at the robot's time
+            t0 = time.perf_counter()
+            info = ctrl.step(q, dq, seen)
+            step_us = (time.perf_counter() - t0) * 1e6
+            robot.write_torque(info.tau)
+            if replans is not None:
+                r0 = time.perf_counter()
+                replans.step(count, ctrl, seen, budget_us=dt * 1e6 - (r0 - c0) * 1e6 - TAIL_US)
+                log["replan_us"][count] = (time.perf_counter() - r0) * 1e6
+            rec.record(count, t, q, dq, info, seen.position, step_us)
+            log["cycle_us"][count] = (time.perf_counter() - c0) * 1e6
+            count += 1
+    except KeyboardInterrupt:
+        stop_reason = "interrupted (Ctrl-C)"
+    except RobotError as exc:
+        stop_reason = str(exc)
+    except Exception as exc:  # a fault of the loop: the robot must still be stopped
+        stop_reason = f"{type(exc).__name__}: {exc}"
+    finally:
+        why = robot.stop()
+        if gc_was_enabled:
+            gc.enable()
+    return count, stop_reason or (why or ""), seen_at(0) if seen is None else seen
+
+
 def _start(host, model, cfg, q0, confirm, realtime_kernel) -> FrankaRobot:
-    """Connect, ask, and bring the arm to the start configuration q0."""
-    robot = FrankaRobot(host, model, cfg.torque_rate_limit * cfg.control_period,
-                        realtime=realtime_kernel)  # fmt: skip
+    """Connect, ask, and bring the arm to the start configuration q0 (stopped again if that
+    is interrupted)."""
+    robot = FrankaRobot(host, model, cfg.torque_rate_limit * CYCLE, realtime=realtime_kernel)
     q_now, _ = robot.read_joint_state()
     question = (f"move the arm at {host} from {np.round(q_now, 3).tolist()} to the start "
                 f"{np.round(q0, 3).tolist()} (rad)?")  # fmt: skip
     if confirm is not None and not confirm(question):
         raise NotConfirmedError("the arm was not moved")
-    robot.move_to(q0, START_SPEED)
+    try:
+        robot.move_to(q0, START_SPEED)
+    except BaseException:  # Ctrl-C during the move included: the arm stops where it is
+        robot.stop()
+        raise
     return robot

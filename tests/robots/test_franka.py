@@ -92,3 +92,16 @@ def test_a_server_that_dies_mid_motion_ends_the_run_with_a_message(server, fr3):
     print(f"\nlost connection noticed after {1e3 * noticed:.0f} ms; stop: {why}")
     assert noticed < 1.0
     assert why is not None and "robot at" in why
+
+
+def test_a_motion_the_robot_ends_is_noticed(server, fr3):
+    """No torque within the signal timeout: libfranka's watchdog ends the motion, and the
+    adapter says so, with the robot's reason (the loop looks every few cycles)."""
+    _, host = server
+    robot = connect(host, fr3)
+    robot.start_torque()
+    robot.check_motion()  # running
+    time.sleep(0.2)  # no torque sent: past the 50 ms watchdog
+    with pytest.raises(RobotError, match=r"ended the motion.*torque signal"):
+        robot.check_motion()
+    robot.stop()

@@ -50,14 +50,20 @@ def test_spheres_arrive_in_their_slots_and_age(live):
 
 def test_what_is_not_the_wire_format_is_dropped_and_counted(live):
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        for junk in (b"not json", b"{}", b'{"stamp": 1, "spheres": 3}', b"\xff\xfe"):
+        for junk in (b"not json", b"{}", b'{"stamp": 1, "spheres": 3}', b"\xff\xfe",
+                     b'{"stamp": Infinity, "spheres": []}', b'{"stamp": 1e999, "spheres": []}',
+                     b"[" * 60000):  # fmt: skip
             s.sendto(junk, live.address)
+    send_spheres(live.address, [], stamp=1e3 * time.time())  # milliseconds: a time to come
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:  # an id no int holds
+        s.sendto(b'{"stamp": 1, "spheres": [{"id": 1e999, "position": [0, 0, 0], "radius": 1}]}',
+                 live.address)  # fmt: skip
     send_spheres(live.address, [(7, (0.4, 0.0, 0.3), (0, 0, 0), 0.05),  # no slot 7
                                 (1, (0.4, 0.0), (0, 0, 0), 0.05),  # two coordinates
                                 (0, (0.4, 0.0, 0.3), (0, 0, 0), 0.05)])  # fmt: skip
-    _wait(lambda: live.malformed == 6)
+    _wait(lambda: live.malformed == 11)
     obs, _, _ = live.read()
-    assert live.received == 1 and np.all(obs.position[1] == FAR)
+    assert live.received == 2 and np.all(obs.position[1] == FAR)  # the receiver still listens
     np.testing.assert_allclose(obs.position[0], [0.4, 0.0, 0.3])
 
 

@@ -93,12 +93,16 @@ def test_obstacles_from_a_live_feed_are_kept_clear_of(server, tmp_path):
         thread.join(2)
     s = json.loads((out / "summary.json").read_text())
     by = s["obstacle_feed_rejected_by"]
-    print(f"\nlive feed: {s['live_obstacles']}, rejected {by}, clearance "
+    print(f"\nlive feed: {s['live_obstacles']}, rejected {by}, stop {s['stop_reason']!r}, "
+          f"success {s['success']}, clearance "
           f"{s['min_clearance_m']}, goal {1e3 * s['goal_position_error_m']:.1f} mm")  # fmt: skip
     assert rc == 0 and s["success"]
     assert s["live_obstacles"]["received"] > 500 and by["non_finite"] > 0
     assert by["outside"] > 0  # sphere 1, each time it is sent
     assert s["min_clearance_m"] >= s["safety_margin_m"] - 0.002
     log = np.load(out / "log.npz")
-    near = np.linalg.norm(log["obstacle_position"][:, 0] - [0.30, -0.12, 0.19], axis=1)
-    assert near.max() < 1e-9  # the NaN readings never reached the controller
+    seen = log["obstacle_position"][:, 0]
+    at_centre = np.linalg.norm(seen - [0.30, -0.12, 0.19], axis=1) < 1e-9
+    # the NaN readings never reached the controller: it saw the sphere where it was sent, or,
+    # before any reading came, nowhere near (a slot not yet seen waits far away)
+    assert np.all(at_centre | (np.linalg.norm(seen, axis=1) > 100)) and at_centre.mean() > 0.9

@@ -252,11 +252,21 @@ def test_a_sphere_inside_the_margin_at_the_start_is_refused(tmp_path, capsys):
         (["--robot", "fr3", "--host", "127.0.0.1"], "--host: only with --robot franka"),
         (["--robot", "franka", "--host", "127.0.0.2", "--yes", "--no-realtime-kernel"],
          "cannot connect to the robot"),
+        (["--yes"], "--yes: only with --robot franka"),
+        (["--no-realtime-kernel"], "--no-realtime-kernel: only with --robot franka"),
+        (["--robot", "franka", "--host", "h", "--realtime"], "--realtime: not with --robot franka"),
+        (["--obstacles-from", "127.0.0.1:5005"], "--obstacles-from: only with --realtime"),
+        (["--obstacle-slots", "2"], "--obstacle-slots: only with --obstacles-from"),
+        (["--realtime", "--obstacles-from", "127.0.0.1:70000"], "--obstacles-from: '127.0.0.1"),
+        (["--realtime", "--obstacles-from", "localhost"], "is not HOST:PORT"),
+        (["--realtime", "--obstacles-from", "10.255.255.1:5005"], "cannot listen"),
     ],
 )
-def test_a_franka_run_without_a_robot_is_refused_in_one_line(tmp_path, capsys, argv, needle):
-    """No host, a host for a simulated robot, or nothing listening there: one line, no run
-    folder."""
+def test_franka_and_feed_flags_that_do_not_fit_are_refused_in_one_line(tmp_path, capsys, argv,
+                                                                        needle):  # fmt: skip
+    """No host, a host or a robot's flag for a simulated robot, nothing listening there, a
+    simulation's flag on the Franka, a feed in lock-step or at an address that is not one: one
+    line, no run folder."""
     out = tmp_path / "run"
     rc = run_controller(["--scenario", "scripted_free", "--out", str(out), "--quiet", *argv])
     err = capsys.readouterr().err.strip()
