@@ -17,6 +17,7 @@ be told to ignore them (`realtime=False`); a real robot runs with them enforced.
 
 from __future__ import annotations
 
+import os
 import time
 from typing import Any
 
@@ -51,10 +52,17 @@ class FrankaRobot:
 
         self._franky = franky
         config = franky.RealtimeConfig.Enforce if realtime else franky.RealtimeConfig.Ignore
+        policy, param = os.sched_getscheduler(0), os.sched_getparam(0)
         try:
             self.robot = franky.Robot(host, realtime_config=config)
         except Exception as exc:  # libfranka's NetworkException, IncompatibleVersionException...
             raise RobotError(f"--host {host}: cannot connect to the robot: {exc}") from None
+        finally:
+            if not realtime:
+                # libfranka raises the calling thread to SCHED_FIFO where it may (as root), even
+                # told to ignore real time; a Python thread that polls at FIFO priority is then
+                # throttled by the kernel (50 ms every second) and so is all it forks later
+                os.sched_setscheduler(0, policy, param)
         self.host = host
         self.model, self._data = model, model.new_data()
         self.torque_step, self.signal_timeout = float(torque_step), float(signal_timeout)

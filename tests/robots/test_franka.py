@@ -105,3 +105,17 @@ def test_a_motion_the_robot_ends_is_noticed(server, fr3):
     with pytest.raises(RobotError, match=r"ended the motion.*torque signal"):
         robot.check_motion()
     robot.stop()
+
+
+def test_connecting_without_real_time_leaves_the_scheduler_as_it_was(server, fr3):
+    """libfranka raises its caller to SCHED_FIFO where it may, even told to ignore real time;
+    a loop left at FIFO is throttled by the kernel 50 ms every second, and so is every process
+    it forks (this broke the real-time run that came after these tests)."""
+    import os
+
+    _, host = server
+    before = os.sched_getscheduler(0)
+    robot = connect(host, fr3)
+    robot.start_torque()
+    assert os.sched_getscheduler(0) == before
+    robot.stop()
