@@ -84,7 +84,6 @@ def run_controller(argv: list[str] | None = None) -> int:
     args = _run_controller_parser().parse_args(argv)
     from controller.robot_config import load_robot_config
     from sim.run_checks import check_robot, check_scenario
-    from sim.run_output import write_run
     from sim.run_scenario import run_scenario
     from sim.scenario import load_scenario, resolve_scenario_path, with_groups
 
@@ -156,13 +155,8 @@ def run_controller(argv: list[str] | None = None) -> int:
     finally:
         if perceived is not None:
             perceived.close()
-    video = not args.no_video
-    try:
-        write_run(out, result.summary, result.log,
-                  lambda folder: _extras(folder, result, cfg, video, robot_file))  # fmt: skip
-    except OSError as exc:
-        print(f"run-controller: error: --out: {out}: cannot write ({exc})", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    if (failed := _write_run(out, result, cfg, not args.no_video, robot_file)) is not None:
+        return failed
     s = result.summary
     c = s["control"]
     print(
@@ -223,7 +217,6 @@ def perception_feed(args):
 def _run_on_franka(args, scenario, cfg, out: Path) -> int:
     """run-controller --robot franka: the scenario on the FR3 at --host (sim.franka_run)."""
     from sim.franka_run import NotConfirmedError, run_franka
-    from sim.run_output import write_run
     from sim.scenario import resolve_scenario_path
 
     def ask(question: str) -> bool:
@@ -257,12 +250,8 @@ def _run_on_franka(args, scenario, cfg, out: Path) -> int:
     finally:
         if live is not None:
             live.close()
-    try:
-        write_run(out, result.summary, result.log,
-                  lambda folder: _extras(folder, result, cfg, False, None))  # fmt: skip
-    except OSError as exc:
-        print(f"run-controller: error: --out: {out}: cannot write ({exc})", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    if (failed := _write_run(out, result, cfg, False, None)) is not None:
+        return failed
     s = result.summary
     keys = ("scenario", "seed", "success", "stop_reason", "min_clearance_m",
             "goal_position_error_m")  # fmt: skip
@@ -274,6 +263,20 @@ def _run_on_franka(args, scenario, cfg, out: Path) -> int:
         print(f"run-controller: the run stopped early: {s['stop_reason']}", file=sys.stderr)
         return 1
     return 0
+
+
+def _write_run(out: Path, result, cfg, video: bool, robot: Path | None) -> int | None:
+    """Write the run folder (summary, log, figures, the video if asked); None, or the exit code
+    after a one-line error when it cannot be written."""
+    from sim.run_output import write_run
+
+    try:
+        write_run(out, result.summary, result.log,
+                  lambda folder: _extras(folder, result, cfg, video, robot))  # fmt: skip
+    except OSError as exc:
+        print(f"run-controller: error: --out: {out}: cannot write ({exc})", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return None
 
 
 def _extras(folder: Path, result, cfg, video: bool, robot: Path | None) -> None:
