@@ -17,24 +17,32 @@ import argparse
 import gc
 import json
 import os
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-try:  # imported from the repository's root (the tests)
-    from bench.step_floor import FLOOR_PARTS, FloorRecorder, replay
-except ModuleNotFoundError:  # run as a script: its own folder is on the path
-    from step_floor import FLOOR_PARTS, FloorRecorder, replay
+# run as a script, this file's folder comes first on sys.path and bench/planner.py would shadow
+# the `planner` package: look everything up from the project root instead
+_BENCH = Path(__file__).resolve().parent
+sys.path[:] = [str(_BENCH.parent)] + [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 
-from controller.controller import PARTS, CartesianController
-from controller.interface import ObstacleState
-from controller.link_distances import segment_point_distance
-from controller.pose_path import PosePath
-from controller.quaternion import matrix_to_quat
-from controller.robot_config import load_robot_config
-from controller.robot_model import build_robot_model
-from sim.mujoco_robot import MujocoPanda
-from sim.panda_scene import build_scene
+from app.clocks import LockstepClock  # noqa: E402
+from app.control_loop import ControlLoop  # noqa: E402
+from app.run_log import RunLog  # noqa: E402
+from bench.step_floor import FLOOR_PARTS, FloorRecorder, replay  # noqa: E402
+from controller.controller import PARTS, CartesianController  # noqa: E402
+from controller.interface import ObstacleState  # noqa: E402
+from controller.link_distances import segment_point_distance  # noqa: E402
+from controller.obstacle_feed import ObstacleFeed  # noqa: E402
+from controller.pose_path import PosePath  # noqa: E402
+from controller.quaternion import matrix_to_quat  # noqa: E402
+from controller.robot_config import load_robot_config  # noqa: E402
+from controller.robot_model import build_robot_model  # noqa: E402
+from sim.mujoco_robot import MujocoPanda  # noqa: E402
+from sim.mujoco_world import MujocoWorld  # noqa: E402
+from sim.panda_scene import build_scene  # noqa: E402
 
 
 def _obstacle_anchors(ctrl: CartesianController) -> np.ndarray:
@@ -66,10 +74,62 @@ def _obstacles(anchors: np.ndarray, t: float) -> ObstacleState:
     return ObstacleState(pos, vel, acc, np.full(len(anchors), 0.03))
 
 
+class OscillatingObstacles:
+    """The bench's obstacle source (app.obstacle_sources.ObstacleSource): the anchors moving as
+    `_obstacles` says, or none at all."""
+
+    def __init__(self, anchors: np.ndarray, on: bool) -> None:
+        self.anchors, self.on = anchors, on
+        self.feed = ObstacleFeed()
+        self.slots = len(anchors) if on else 0
+
+    def first(self) -> ObstacleState:
+        return self.read(0, 0.0)[0]
+
+    def read(self, i: int, t: float) -> tuple[ObstacleState, ObstacleState]:
+        obs = _obstacles(self.anchors, t) if self.on else ObstacleState.empty()
+        return obs, obs
+
+    def radius(self) -> np.ndarray:
+        return np.full(self.slots, 0.03)
+
+
+class BackAndForth:
+    """The loop's path events: once a path is done, the next cycle goes back along it."""
+
+    def __init__(self, paths: list[PosePath]) -> None:
+        self.paths, self.done = paths, False
+
+    def before(self, t: float, ctrl: CartesianController) -> None:
+        if self.done:
+            self.paths.reverse()
+            ctrl.set_path(self.paths[0])
+            self.done = False
+
+    def after(self, i, info, ctrl, replans, seen) -> None:
+        self.done = info.path_done
+
+
+class FloorCalls:
+    """An observer of the loop handing each step's library calls to a FloorRecorder."""
+
+    def __init__(self, recorder: FloorRecorder, ctrl: CartesianController) -> None:
+        self.recorder, self.ctrl = recorder, ctrl
+        self._obs = ObstacleState.empty()
+
+    def see(self, i: int, t: float, obstacles: ObstacleState) -> None:
+        self.recorder.before(self.ctrl)
+        self._obs = obstacles
+
+    def stepped(self, i, q, dq, info) -> None:
+        self.recorder.after(self.ctrl, self._obs)
+
+
 def run(steps: int, with_obstacles: bool, recorder: FloorRecorder | None = None
         ) -> tuple[dict[str, np.ndarray], CartesianController, object]:  # fmt: skip
     """The closed loop's step times (and each step's library calls into `recorder`, outside
-    the timed part); with the controller and the robot model it ran."""
+    the timed part); with the controller and the robot model it ran. The loop is the
+    application's (app.control_loop), on the lock-step clock."""
     cfg = load_robot_config()
     panda = build_robot_model(cfg)
     robot = MujocoPanda(build_scene(cfg, [0.03] * 4))
@@ -85,37 +145,23 @@ def run(steps: int, with_obstacles: bool, recorder: FloorRecorder | None = None
         np.r_[p0 + [0.15, -0.15, -0.05], quat0],
         np.r_[p0, quat0],
     ]
-    loop = [PosePath.from_waypoints(np.array(p), cfg.timing) for p in (poses, poses[::-1])]
-    ctrl.set_path(loop[0])
+    paths = [PosePath.from_waypoints(np.array(p), cfg.timing) for p in (poses, poses[::-1])]
+    ctrl.set_path(paths[0])
     ctrl.distances.place(ctrl.dyn)
-    anchors = _obstacle_anchors(ctrl)
-    total = np.zeros(steps)
-    parts = {p: np.zeros(steps) for p in PARTS}
-    pairs = np.zeros(steps, dtype=int)
-    for i in range(steps):
-        obs = _obstacles(anchors, i * 1e-3) if with_obstacles else ObstacleState.empty()
-        robot.set_obstacles(obs)
-        q, dq = robot.read_joint_state()
-        if recorder is not None:
-            recorder.before(ctrl)
-        t0 = time.perf_counter()
-        info = ctrl.step(q, dq, obs)
-        t1 = time.perf_counter()
-        if recorder is not None:
-            recorder.after(ctrl, obs)
-        if info.path_done:  # keep the arm moving: back and forth along the waypoints
-            ctrl.set_path(loop[1])
-            loop.reverse()
-        total[i] = (t1 - t0) * 1e6
-        robot.write_torque(info.tau)
-        robot.step()
-        pairs[i] = info.n_pairs
-        for p, v in info.part_us.items():
-            parts[p][i] = v
+    obstacles = OscillatingObstacles(_obstacle_anchors(ctrl), with_obstacles)
+    observers = (MujocoWorld(robot, steps),)
+    if recorder is not None:
+        observers += (FloorCalls(recorder, ctrl),)
+    rec = RunLog(steps, obstacles.slots)
+    loop = ControlLoop(LockstepClock(cfg.control_period), robot, ctrl, obstacles,
+                       cfg.control_period, observers=observers, log=rec,
+                       events=BackAndForth(paths))  # fmt: skip
+    for i in range(steps):  # (the garbage collector is paused by the caller)
+        loop.cycle(i)
     return {
-        "total": total,
-        "pairs": pairs,
-        **parts,
+        "total": rec["step_us"].copy(),
+        "pairs": rec["qp_pairs"].astype(int),
+        **{p: rec.parts[p].copy() for p in PARTS},
         "fallbacks": np.array(ctrl.counters.qp_fallbacks),
     }, ctrl, panda
 

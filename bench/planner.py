@@ -4,7 +4,7 @@ approach.
     python bench/planner.py [--replans 1000] [--baseline-replans 20] [--json FILE]
 
 The re-plan (`replan_ms_*`): replanning.replanner.Replanner.replan on the planner a geodesic
-scenario builds (sim.geodesic_setup: both half-planes' graphs, PATH_SAMPLES poses, the curve's
+scenario builds (app.geodesic_setup: both half-planes' graphs, PATH_SAMPLES poses, the curve's
 refinement as a scenario's `path` sets it by default: off), with the scenarios' re-plan
 settings, 1 to 4 spheres (5 cm) circling through the demonstrations (two laps over --replans
 steps, 10 ms apart: 0.1 m/s at the default 1,000, 0.25 m/s at 400): each
@@ -41,6 +41,7 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 import networkx as nx  # noqa: E402
 import numpy as np  # noqa: E402
 
+from app.geodesic_setup import PATH_SAMPLES  # noqa: E402
 from controller.interface import ObstacleState  # noqa: E402
 from controller.robot_config import load_robot_config  # noqa: E402
 from model.checkpoint import load_checkpoint  # noqa: E402
@@ -51,7 +52,6 @@ from planner.graph_search import warm_up  # noqa: E402
 from planner.latent_graph import LatentGraph  # noqa: E402
 from planner.numpy_vae import NumpyVAE  # noqa: E402
 from replanning.replanner import Replanner, ReplanSettings  # noqa: E402
-from sim.geodesic_setup import PATH_SAMPLES  # noqa: E402
 from sim.scenario import GeodesicPath  # noqa: E402
 
 PRETRAINED = Path(__file__).resolve().parents[1] / "model" / "pretrained"
@@ -140,7 +140,7 @@ def main() -> None:
     graph = LatentGraph(vae, size=100)
     build_s = time.perf_counter() - t0
     mirror = LatentGraph(vae, size=100, half=-1)
-    # the scenarios' planner (sim.geodesic_setup.skill_planner), and the same refined
+    # the scenarios' planner (app.geodesic_setup.skill_planner), and the same refined
     steps = GeodesicPath.model_fields["refine_iterations"].default
     scenario = GeodesicPlanner(vae, graph, samples=PATH_SAMPLES, mirror=mirror,
                                refine_iterations=steps)  # fmt: skip

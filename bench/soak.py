@@ -27,8 +27,8 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _BENCH]
 
 import numpy as np  # noqa: E402
 
+from app.run_scenario import run_scenario  # noqa: E402
 from controller.robot_config import load_robot_config  # noqa: E402
-from sim.run_scenario import run_scenario  # noqa: E402
 from sim.scenario import load_scenario  # noqa: E402
 
 SCENARIO = _BENCH / "soak_pour.yaml"

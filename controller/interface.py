@@ -27,7 +27,8 @@ class ObstacleState:
 
 
 class RobotInterface(Protocol):
-    """What the control loop needs from a robot: read q, dq; write torque; read obstacles."""
+    """What the control loop needs from a robot: read q, dq; write torque. (Its clock, for a
+    robot that keeps its own, is the loop's clock; obstacles come from a source of their own.)"""
 
     def read_joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions (7,) rad and velocities (7,) rad/s."""
@@ -35,8 +36,4 @@ class RobotInterface(Protocol):
 
     def write_torque(self, tau: np.ndarray) -> None:
         """Send joint torques (7,) Nm, to be held until the next write."""
-        ...
-
-    def read_obstacles(self) -> ObstacleState:
-        """The obstacles as currently perceived."""
         ...

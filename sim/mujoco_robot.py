@@ -1,4 +1,6 @@
-"""The simulated Panda behind `controller.interface.RobotInterface`, plus contact counting."""
+"""The simulated Panda behind `controller.interface.RobotInterface` (read the joint state, write
+the torque), and what the simulated world does besides: its obstacle spheres and task objects,
+its physics step, its contacts (sim.mujoco_world observes a run with them)."""
 
 from __future__ import annotations
 
@@ -16,7 +18,6 @@ class MujocoPanda:
         self.scene = scene
         self.model = scene.model
         self.data = mujoco.MjData(self.model)
-        self._obstacles = ObstacleState.empty()
         self._robot_geom = np.zeros(self.model.ngeom, dtype=bool)
         self._robot_geom[scene.robot_geom_ids] = True
         self._obstacle_geom = np.full(self.model.ngeom, -1)
@@ -37,9 +38,6 @@ class MujocoPanda:
     def write_torque(self, tau: np.ndarray) -> None:
         self.data.ctrl[:7] = tau
 
-    def read_obstacles(self) -> ObstacleState:
-        return self._obstacles
-
     # simulation side ------------------------------------------------------------------------
     def set_joint_state(self, q: np.ndarray, dq: np.ndarray | None = None) -> None:
         d, s = self.data, self.scene
@@ -48,13 +46,12 @@ class MujocoPanda:
         mujoco.mj_forward(self.model, d)
 
     def set_obstacles(self, obs: ObstacleState) -> None:
-        """Place the mocap spheres (the world moves them; the robot perceives them)."""
+        """Place the mocap spheres where the obstacles are."""
         n_slots, k = len(self._mocap_ids), len(obs)
         if k > n_slots:
             raise ValueError(f"scene has {n_slots} obstacle slots, got {k} obstacles")
         if k:
             self.data.mocap_pos[self._mocap_ids[:k]] = obs.position
-        self._obstacles = obs
 
     def set_obstacle_radii(self, radius: np.ndarray) -> None:
         """Resize the obstacle spheres (a perception feed's spheres change size as it sees them)."""

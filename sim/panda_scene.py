@@ -126,7 +126,7 @@ def build_scene(
     `objects` (default none) adds upright mocap cylinders on the table (bits `OBJECT_BITS`), so
     MuJoCo detects their contacts with the robot. MuJoCo never collides two bodies without degrees
     of freedom (a mocap object with the table or another object): measure those with
-    `mujoco.mj_geomDistance` (see `sim.record_demos`).
+    `mujoco.mj_geomDistance` (see `app.record_demos`).
     """
     spec = mujoco.MjSpec.from_string(_urdf_for_mujoco(cfg))
     spec.modelname = f"geoskill_{cfg.description}"

@@ -23,9 +23,9 @@ def repo_paths(text: str) -> set[str]:
 
 
 def test_the_check_finds_paths_and_stops_at_placeholders():
-    text = ("`controller/kernels.py`, see sim/cli.py. `model/pretrained/<name>.pt`, "
+    text = ("`controller/kernels.py`, see app/cli.py. `model/pretrained/<name>.pt`, "
             "../elsewhere/NOTES.md, a/controller/x.py")  # fmt: skip
-    assert repo_paths(text) == {"controller/kernels.py", "sim/cli.py", "model/pretrained/"}
+    assert repo_paths(text) == {"controller/kernels.py", "app/cli.py", "model/pretrained/"}
 
 
 @pytest.mark.parametrize("doc", DOCS, ids=[d.name for d in DOCS])

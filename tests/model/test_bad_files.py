@@ -11,9 +11,9 @@ import pytest
 import torch
 from hypothesis import strategies as st
 
+from app.cli import geoskill
+from app.model_cli import PRETRAINED_DIR
 from model.checkpoint import FORMAT_VERSION
-from sim.cli import geoskill
-from sim.model_cli import PRETRAINED_DIR
 from tests.bad_input import assert_rejected, call, run_examples
 
 TOY = PRETRAINED_DIR / "toy_jc"

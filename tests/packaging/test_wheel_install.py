@@ -19,7 +19,7 @@ import controller, configs, model
 site = sys.argv[1]
 for m in (controller, configs, model):
     assert m.__file__.startswith(site), (m.__name__, m.__file__)
-from sim.cli import run_controller
+from app.cli import run_controller
 sys.exit(run_controller(["--scenario", sys.argv[2], "--out", sys.argv[3], "--quiet",
                          "--no-video"]))
 """

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from app.model_cli import PRETRAINED_DIR
 from controller.interface import ObstacleState
 from controller.quaternion import quat_angle, quat_conjugate, quat_multiply, quat_to_rotvec
 from controller.robot_config import load_robot_config
@@ -17,7 +18,6 @@ from planner.graph_search import warm_up
 from planner.latent_graph import LatentGraph
 from planner.numpy_vae import NumpyVAE
 from replanning.replanner import Replanner, ReplanSettings, fade, rotation_between
-from sim.model_cli import PRETRAINED_DIR
 
 
 @pytest.fixture(scope="module")

@@ -13,8 +13,8 @@ import threading
 import numpy as np
 import pytest
 
+from app.cli import run_controller
 from robots.live_obstacles import send_spheres
-from sim.cli import run_controller
 
 pytestmark = pytest.mark.realtime
 

@@ -7,8 +7,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from app import pose_checks
 from controller.quaternion import matrix_to_quat, quat_angle
-from sim import panda_scene, pose_checks
+from sim import panda_scene
 from sim.panda_scene import build_scene
 
 
