@@ -25,7 +25,8 @@ from app.obstacle_sources import ObstacleSource
 from app.resident_memory import resident_mb
 from app.run_log import RunLog
 from controller.controller import CartesianController, StepInfo
-from controller.interface import ObstacleState, RobotInterface
+from controller.interface import RobotInterface
+from geometry.spheres import Spheres
 from replanning.replan_loop import AsyncReplans, LockstepReplans
 from robots.franka import RobotError
 from sim.faults import FaultInjector
@@ -36,7 +37,7 @@ TAIL_US = 80.0  # a real-time cycle's work after its re-plan share: contacts and
 class Observer(Protocol):
     """Watches the run, or (a simulated world) moves with it."""
 
-    def see(self, i: int, t: float, obstacles: ObstacleState) -> None:
+    def see(self, i: int, t: float, obstacles: Spheres) -> None:
         """Before cycle i's step: where the obstacles are at its time t."""
         ...
 
@@ -49,7 +50,7 @@ class Observer(Protocol):
 class LoopEnd:
     cycles: int  # the cycles run
     stop_reason: str  # why it stopped before the end ("" if it did not)
-    seen: ObstacleState  # the obstacles the controller was last given
+    seen: Spheres  # the obstacles the controller was last given
 
 
 class ControlLoop:
@@ -75,7 +76,7 @@ class ControlLoop:
         self.events, self.faults = events, faults if faults else None
         self._before_step = isinstance(replans, LockstepReplans)
         self._planner_pid = replans.proc.pid if isinstance(replans, AsyncReplans) else None
-        self.seen: ObstacleState | None = None
+        self.seen: Spheres | None = None
 
     def cycle(self, i: int) -> StepInfo | None:
         """Run cycle i; its step's result (None: the clock says the run is over)."""

@@ -23,7 +23,7 @@ from threadpoolctl import threadpool_limits
 from app.clocks import RobotClock
 from app.control_loop import ControlLoop
 from app.motion import MotionEvents, plan_motion, with_speed
-from app.obstacle_sources import PerceivedObstacles, ScriptedObstacles
+from app.obstacle_sources import PerceivedSource, ScriptedSource
 from app.run_checks import start_overlap_problem
 from app.run_log import RunLog
 from app.run_scenario import RunResult
@@ -73,9 +73,9 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResu
     n = round(sc.duration / dt)
     if live is None:
         scripted = sc.scripted_obstacles(seed)
-        obstacles = ScriptedObstacles(scripted.track(np.arange(n) * dt), scripted.radius, dt)
+        obstacles = ScriptedSource(scripted.track(np.arange(n) * dt), scripted.radius, dt)
     else:
-        obstacles = PerceivedObstacles(live)
+        obstacles = PerceivedSource(live)
     first = obstacles.first()
     motion = plan_motion(sc, cfg, model, first, source)
     if (why := start_overlap_problem(cfg, motion.q0, first, sc.safety_margin)) is not None:

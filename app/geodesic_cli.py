@@ -116,7 +116,7 @@ def geodesic_main(argv: list[str] | None = None) -> int:
         start = _pose("--start", args.start, P, Q)
         goal = _pose("--goal", args.goal, P, Q)
         via = [_pose("--via", v, P, Q) for v in args.via]
-        spheres = [_sphere(o, P) for o in args.obstacle]
+        spheres, eta = _spheres(args.obstacle, P)
         vae = _on_manifold(model, [("--start", start), ("--goal", goal),
                                    *(("--via", v) for v in via)])  # fmt: skip
     except (ArgumentError, CheckpointError) as exc:
@@ -129,7 +129,7 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     planner = GeodesicPlanner(vae, LatentGraph(vae, size=args.grid), samples=args.samples,
                               mirror=LatentGraph(vae, size=args.grid, half=-1),
                               **refine)  # fmt: skip
-    planner.set_obstacles(spheres, hard=args.hard, clearance=args.clearance)
+    planner.set_obstacles(spheres, eta, hard=args.hard, clearance=args.clearance)
     try:
         geo = planner.plan(start, goal, via)
     except PlanningError as exc:
@@ -141,7 +141,7 @@ def geodesic_main(argv: list[str] | None = None) -> int:
            f"Riemannian length {geo.length:.3f}")  # fmt: skip
     try:
         if args.plot is not None:  # the figure first: a failed figure leaves no path file
-            _plot(args.plot, model, skill.name, geo.latent, spheres)
+            _plot(args.plot, model, skill.name, geo.latent, spheres, eta)
             msg += f"; figure {args.plot}"
         _write_path(args.out, geo)
     except OSError as exc:
@@ -163,14 +163,20 @@ def _on_manifold(model, poses: list[tuple[str, np.ndarray]]):
     return vae
 
 
-def _sphere(text: str, P: int):
-    from planner.ambient import Sphere
+def _spheres(texts: list[str], P: int):
+    """(Spheres, eta (K,)) of the --obstacle arguments, each `c1,...,cP,radius,eta`."""
+    from geometry.spheres import Spheres
+    from planner.ambient import check_spheres
 
-    v = _numbers("--obstacle", text, P + 2)
-    try:
-        return Sphere(tuple(v[:P]), float(v[P]), float(v[P + 1]))
-    except ValueError as exc:
-        raise ArgumentError(f"--obstacle: {text!r}: {exc}") from None
+    rows = [_numbers("--obstacle", text, P + 2) for text in texts]
+    v = np.array(rows, dtype=float).reshape(-1, P + 2)
+    spheres, eta = Spheres.at_rest(v[:, :P].reshape(-1, P), v[:, P]), v[:, P + 1].copy()
+    for k, text in enumerate(texts):
+        try:
+            check_spheres(spheres.take([k]), eta[k : k + 1], P)
+        except ValueError as exc:
+            raise ArgumentError(f"--obstacle: {text!r}: {exc}") from None
+    return spheres, eta
 
 
 def _write_path(out: Path, geo) -> None:
@@ -182,14 +188,9 @@ def _write_path(out: Path, geo) -> None:
                  graph_length=np.float64(geo.graph_length))  # fmt: skip
 
 
-def _plot(out: Path, model, skill_name: str, latent: np.ndarray, spheres) -> None:
+def _plot(out: Path, model, skill_name: str, latent: np.ndarray, spheres, eta) -> None:
     from model.dataset import load_dataset
-    from model.metric import Obstacles
     from model.plots import plot_geodesic
 
     ds = load_dataset(PRETRAINED_DIR / f"{skill_name}.npz")
-    obstacles = None
-    if spheres:
-        obstacles = Obstacles.of([s.centre for s in spheres], [s.radius for s in spheres],
-                                 [s.eta for s in spheres])  # fmt: skip
-    plot_geodesic(model, ds, latent, out, obstacles, title=f"{skill_name}: geodesic")
+    plot_geodesic(model, ds, latent, out, spheres, eta, title=f"{skill_name}: geodesic")

@@ -11,11 +11,11 @@ import numpy as np
 from controller.controller import CartesianController, StepInfo
 from controller.dynamics import RobotDynamics
 from controller.ik import solve_ik
-from controller.interface import ObstacleState
 from controller.pose_path import PosePath
-from controller.quaternion import matrix_to_quat, quat_angle, quat_to_matrix
+from controller.quaternion import quat_angle, quat_to_matrix
 from controller.robot_config import RobotConfig
 from controller.robot_model import RobotModel
+from geometry.spheres import Spheres
 from replanning.replan_loop import AsyncReplans, LockstepReplans
 from replanning.replanner import Replanner, ReplanSettings
 from sim.scenario import GeodesicPath, Scenario
@@ -49,7 +49,7 @@ class Motion:
 
 
 def plan_motion(
-    sc: Scenario, cfg: RobotConfig, panda: RobotModel, obstacles: ObstacleState, source: str
+    sc: Scenario, cfg: RobotConfig, panda: RobotModel, obstacles: Spheres, source: str
 ) -> Motion:
     """The scenario's motion. Waypoints: joined by straight lines and slerp from the start. A
     geodesic: planned on the skill's shipped model from path.start (or, without the obstacle
@@ -90,7 +90,7 @@ def tcp_pose(panda: RobotModel, q: np.ndarray) -> np.ndarray:
     """The TCP pose (position, (w,x,y,z) quaternion) at joint configuration q."""
     dyn = RobotDynamics(panda)
     dyn.update(q, np.zeros(7))
-    return np.concatenate([dyn.tcp_position, matrix_to_quat(dyn.tcp_rotation)])
+    return dyn.tcp_pose
 
 
 def with_speed(cfg: RobotConfig, sc: Scenario) -> RobotConfig:
@@ -122,7 +122,7 @@ class MotionEvents:
 
     def after(self, i: int, info: StepInfo, ctrl: CartesianController,
               replans: LockstepReplans | AsyncReplans | None,
-              seen: ObstacleState) -> None:  # fmt: skip
+              seen: Spheres) -> None:  # fmt: skip
         if self.sc.repeat and info.path_done and replans is not None:
             replans.leg(i, ctrl, self.legs[(replans.legs + 1) % 2], seen)
 

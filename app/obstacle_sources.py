@@ -11,8 +11,8 @@ from typing import Protocol
 
 import numpy as np
 
-from controller.interface import ObstacleState
 from controller.obstacle_feed import ObstacleFeed
+from geometry.spheres import Spheres
 from robots.live_obstacles import WORKSPACE, LiveObstacles
 from sim.faults import FaultInjector
 from sim.obstacle_motion import ObstacleTrack
@@ -22,11 +22,11 @@ class ObstacleSource(Protocol):
     feed: ObstacleFeed
     slots: int  # the spheres the log has room for
 
-    def first(self) -> ObstacleState:
+    def first(self) -> Spheres:
         """The obstacles the motion is planned around, before the first cycle."""
         ...
 
-    def read(self, i: int, t: float) -> tuple[ObstacleState, ObstacleState]:
+    def read(self, i: int, t: float) -> tuple[Spheres, Spheres]:
         """(where the obstacles are, what the controller is given) at cycle i, time t (s)."""
         ...
 
@@ -41,19 +41,19 @@ class NoObstacles:
     def __init__(self) -> None:
         self.feed = ObstacleFeed()
         self.slots = 0
-        self._none = ObstacleState.empty()
+        self._none = Spheres.empty()
 
-    def first(self) -> ObstacleState:
+    def first(self) -> Spheres:
         return self._none
 
-    def read(self, i: int, t: float) -> tuple[ObstacleState, ObstacleState]:
+    def read(self, i: int, t: float) -> tuple[Spheres, Spheres]:
         return self._none, self._none
 
     def radius(self) -> np.ndarray:
         return self._none.radius
 
 
-class ScriptedObstacles:
+class ScriptedSource:
     """A scenario's scripted spheres, every step's state computed before the run (`track`, at
     the control period dt), read at the cycle's time; a fault injector may corrupt what the
     controller is given (sim.faults: NaN readings)."""
@@ -66,10 +66,10 @@ class ScriptedObstacles:
         self.slots = len(self._radius)
         self._last = len(track.position) - 1
 
-    def first(self) -> ObstacleState:
+    def first(self) -> Spheres:
         return self.track.state(0)
 
-    def read(self, i: int, t: float) -> tuple[ObstacleState, ObstacleState]:
+    def read(self, i: int, t: float) -> tuple[Spheres, Spheres]:
         # the step nearest t: i itself on a simulated clock (t = i dt), the robot's time on one
         obs = self.track.state(min(round(t / self.dt), self._last))
         faults = self.faults
@@ -79,7 +79,7 @@ class ScriptedObstacles:
         return self._radius
 
 
-class PerceivedObstacles:
+class PerceivedSource:
     """The spheres a perception process sends (robots.live_obstacles), as last received, checked
     against the workspace: the world and the controller see the same checked spheres."""
 
@@ -87,13 +87,13 @@ class PerceivedObstacles:
         self.live = live
         self.feed = ObstacleFeed(WORKSPACE)
         self.slots = live.slots
-        self._seen = ObstacleState.empty()
+        self._seen = Spheres.empty()
 
-    def first(self) -> ObstacleState:
+    def first(self) -> Spheres:
         self._seen = self.feed.accept(*self.live.read())
         return self._seen
 
-    def read(self, i: int, t: float) -> tuple[ObstacleState, ObstacleState]:
+    def read(self, i: int, t: float) -> tuple[Spheres, Spheres]:
         self._seen = self.feed.accept(*self.live.read())
         return self._seen, self._seen
 

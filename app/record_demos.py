@@ -30,11 +30,11 @@ from app.obstacle_sources import NoObstacles
 from app.run_summary import limit_violations
 from controller.controller import CartesianController, StepInfo
 from controller.ik import IKError, solve_ik
-from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import quat_angle, quat_to_matrix
 from controller.robot_config import RobotConfig
 from controller.robot_model import RobotModel, arm_links, build_robot_model
+from geometry.spheres import Spheres
 from model.config_io import ConfigError
 from model.dataset import DemoDataset
 from model.skill_config import SkillConfig
@@ -252,15 +252,15 @@ class _Monitor:
         self.positions: list[np.ndarray] = []
         self.quats: list[np.ndarray] = []
 
-    def see(self, i: int, t: float, obstacles: ObstacleState) -> None:
+    def see(self, i: int, t: float, obstacles: Spheres) -> None:
         """Before the step: every RECORD_EVERY steps the TCP pose recorded (and the arm's
         clearances sampled); the held can moved with the hand."""
         self.robot.forward_kinematics()
         if self.recording:
             if self.k % RECORD_EVERY == 0:
-                p, q = self.robot.tcp_pose()
-                self.positions.append(p)
-                self.quats.append(q)
+                p = self.robot.tcp_pose()
+                self.positions.append(p[:3])
+                self.quats.append(p[3:])
                 self.sample_clearance()
             self.k += 1
         self.carry()
@@ -280,7 +280,7 @@ class _Monitor:
         r.forward_kinematics()
         p_t, R_t = r.data.site_xpos[r.scene.tcp_site_id], r.data.site_xmat[r.scene.tcp_site_id]
         R_t = R_t.reshape(3, 3)
-        p_o, q_o = r.object_pose(k)
+        p_o, q_o = np.split(r.object_pose(k), [3])
         self.rel_pos = R_t.T @ (p_o - p_t)
         self.rel_rot = R_t.T @ quat_to_matrix(q_o)
         r.set_object_held(k, True)
@@ -413,7 +413,7 @@ def record_demo(
                     problems.append(f"phase {n}: the path did not finish in {limit:.1f} s")
                     break
             robot.forward_kinematics()
-            p_t, q_t = robot.tcp_pose()
+            p_t, q_t = np.split(robot.tcp_pose(), [3])
             end = path.end_pose
             e_p = float(np.linalg.norm(p_t - end[:3]))
             e_a = math.degrees(float(quat_angle(q_t, end[3:])))

@@ -8,9 +8,9 @@ from __future__ import annotations
 import numpy as np
 
 from app.pose_checks import TABLE_TOP_Z, workspace_problem
-from controller.interface import ObstacleState
 from controller.robot_config import RobotConfig
 from controller.robot_model import build_robot_model
+from geometry.spheres import Spheres
 from model.config_io import ConfigError
 from sim.scenario import GeodesicPath, Scenario
 
@@ -64,7 +64,7 @@ def _given_poses(sc: Scenario) -> list[tuple[str, tuple[float, ...]]]:
 
 
 def start_overlap_problem(
-    cfg: RobotConfig, q0: np.ndarray, obstacles: ObstacleState, margin: float
+    cfg: RobotConfig, q0: np.ndarray, obstacles: Spheres, margin: float
 ) -> str | None:
     """Why the run cannot start safely, or None: an obstacle that at t = 0 is already within the
     safety margin of a link (exact capsule-sphere surface distance, python-fcl). No torque can

@@ -15,7 +15,7 @@ from app.clocks import LockstepClock, WallClock
 from app.control_loop import ControlLoop
 from app.fault_report import fault_report
 from app.motion import MotionEvents, plan_motion, with_speed
-from app.obstacle_sources import PerceivedObstacles, ScriptedObstacles
+from app.obstacle_sources import PerceivedSource, ScriptedSource
 from app.run_checks import start_overlap_problem
 from app.run_log import RunLog
 from app.run_summary import goal_error, summarise, thinned_curves
@@ -90,9 +90,9 @@ def _run(
     if perceived is None:
         track = scripted.track(np.arange(n) * dt)  # every step's obstacle state, before the loop
         faults.hide_until_they_appear(track)
-        obstacles = ScriptedObstacles(track, scripted.radius, dt, faults)
+        obstacles = ScriptedSource(track, scripted.radius, dt, faults)
     else:
-        obstacles = PerceivedObstacles(perceived)
+        obstacles = PerceivedSource(perceived)
     first = obstacles.first()
     motion = plan_motion(sc, cfg, model, first, source)
     if (why := start_overlap_problem(cfg, motion.q0, first, sc.safety_margin)) is not None:

@@ -34,11 +34,11 @@ import numpy as np
 from app.pose_checks import workspace_problem
 from controller.dynamics import RobotDynamics
 from controller.ik import solve_ik
-from controller.interface import ObstacleState
 from controller.link_distances import LinkDistances
 from controller.quaternion import quat_to_matrix
 from controller.robot_config import RobotConfig
 from controller.robot_model import RobotModel
+from geometry.spheres import Spheres
 from model.dataset import DemoDataset
 from planner.geodesic import GeodesicPlanner
 
@@ -104,7 +104,7 @@ def nominal_time(world: SkillWorld, start: np.ndarray, goal: np.ndarray) -> floa
     from controller.path_timing import PathTiming
     from replanning.replanner import Replanner
 
-    path = Replanner(world.planner, goal, world.cfg.timing).first_path(start, ObstacleState.empty())
+    path = Replanner(world.planner, goal, world.cfg.timing).first_path(start, Spheres.empty())
     timing = PathTiming(world.cfg.timing, world.cfg.control_period)
     timing.set_path(path)
     steps = 0
@@ -265,7 +265,7 @@ def draw_scenario(world: SkillWorld, seed: int, index: int) -> tuple[dict, dict]
         k = int(rng.integers(len(world.slices)))
         goal_ref = {"demo": k, "at": "end"}
         goal = world.pose(world.slices[k][-1])
-    world.planner.set_obstacles([], hard=False)
+    world.planner.set_obstacles()
     geo = world.planner.plan(start["pose"], goal)
     path = geo.position
     duration = round(DURATION_FACTOR * nominal_time(world, start["pose"], goal) + DURATION_SLACK, 1)
@@ -309,5 +309,5 @@ def _clear_at_start(world: SkillWorld, q0: np.ndarray, spec: dict) -> bool:
     o = ObstacleSpec.model_validate(spec)
     p, _, _ = motion_at(o.motion, 0.0)
     z = np.zeros((1, 3))
-    obs = ObstacleState(np.array([p]), z, z.copy(), np.array([o.radius]))
+    obs = Spheres(np.array([p]), z, z.copy(), np.array([o.radius]))
     return start_overlap_problem(world.cfg, q0, obs, SAFETY_MARGIN + 0.01) is None

@@ -33,13 +33,13 @@ from app.control_loop import ControlLoop  # noqa: E402
 from app.run_log import RunLog  # noqa: E402
 from bench.step_floor import FLOOR_PARTS, FloorRecorder, replay  # noqa: E402
 from controller.controller import PARTS, CartesianController  # noqa: E402
-from controller.interface import ObstacleState  # noqa: E402
 from controller.link_distances import segment_point_distance  # noqa: E402
 from controller.obstacle_feed import ObstacleFeed  # noqa: E402
 from controller.pose_path import PosePath  # noqa: E402
 from controller.quaternion import matrix_to_quat  # noqa: E402
 from controller.robot_config import load_robot_config  # noqa: E402
 from controller.robot_model import build_robot_model  # noqa: E402
+from geometry.spheres import Spheres  # noqa: E402
 from sim.mujoco_robot import MujocoPanda  # noqa: E402
 from sim.mujoco_world import MujocoWorld  # noqa: E402
 from sim.panda_scene import build_scene  # noqa: E402
@@ -63,7 +63,7 @@ def _obstacle_anchors(ctrl: CartesianController) -> np.ndarray:
     return np.array(anchors)
 
 
-def _obstacles(anchors: np.ndarray, t: float) -> ObstacleState:
+def _obstacles(anchors: np.ndarray, t: float) -> Spheres:
     """The anchors, each oscillating 2 cm at 0.5 Hz (so the QP sees moving obstacles)."""
     w = 2 * np.pi * 0.5
     phase = np.arange(len(anchors))[:, None] + np.zeros(3)
@@ -71,7 +71,7 @@ def _obstacles(anchors: np.ndarray, t: float) -> ObstacleState:
     pos = anchors + amp * np.sin(w * t + phase)
     vel = amp * w * np.cos(w * t + phase)
     acc = -amp * w**2 * np.sin(w * t + phase)
-    return ObstacleState(pos, vel, acc, np.full(len(anchors), 0.03))
+    return Spheres(pos, vel, acc, np.full(len(anchors), 0.03))
 
 
 class OscillatingObstacles:
@@ -83,11 +83,11 @@ class OscillatingObstacles:
         self.feed = ObstacleFeed()
         self.slots = len(anchors) if on else 0
 
-    def first(self) -> ObstacleState:
+    def first(self) -> Spheres:
         return self.read(0, 0.0)[0]
 
-    def read(self, i: int, t: float) -> tuple[ObstacleState, ObstacleState]:
-        obs = _obstacles(self.anchors, t) if self.on else ObstacleState.empty()
+    def read(self, i: int, t: float) -> tuple[Spheres, Spheres]:
+        obs = _obstacles(self.anchors, t) if self.on else Spheres.empty()
         return obs, obs
 
     def radius(self) -> np.ndarray:
@@ -115,9 +115,9 @@ class FloorCalls:
 
     def __init__(self, recorder: FloorRecorder, ctrl: CartesianController) -> None:
         self.recorder, self.ctrl = recorder, ctrl
-        self._obs = ObstacleState.empty()
+        self._obs = Spheres.empty()
 
-    def see(self, i: int, t: float, obstacles: ObstacleState) -> None:
+    def see(self, i: int, t: float, obstacles: Spheres) -> None:
         self.recorder.before(self.ctrl)
         self._obs = obstacles
 

@@ -42,11 +42,11 @@ import networkx as nx  # noqa: E402
 import numpy as np  # noqa: E402
 
 from app.geodesic_setup import PATH_SAMPLES  # noqa: E402
-from controller.interface import ObstacleState  # noqa: E402
 from controller.robot_config import load_robot_config  # noqa: E402
+from geometry.spheres import Spheres  # noqa: E402
 from model.checkpoint import load_checkpoint  # noqa: E402
 from model.dataset import load_dataset  # noqa: E402
-from planner.ambient import Sphere, ambient_factor  # noqa: E402
+from planner.ambient import ambient_factor  # noqa: E402
 from planner.geodesic import GeodesicPlanner  # noqa: E402
 from planner.graph_search import warm_up  # noqa: E402
 from planner.latent_graph import LatentGraph  # noqa: E402
@@ -56,6 +56,8 @@ from sim.scenario import GeodesicPath  # noqa: E402
 
 PRETRAINED = Path(__file__).resolve().parents[1] / "model" / "pretrained"
 
+
+ETA = 20.0  # the spheres' cost scale of the metric-only re-plans
 
 def networkx_graph(graph: LatentGraph) -> nx.Graph:
     """The obstacle-free graph as networkx holds it (edge attributes: weight, pos, ori, mid)."""
@@ -67,13 +69,13 @@ def networkx_graph(graph: LatentGraph) -> nx.Graph:
 
 
 def networkx_shortest(
-    base: nx.Graph, graph: LatentGraph, spheres: list[Sphere], s: int, t: int
+    base: nx.Graph, graph: LatentGraph, spheres: Spheres, eta: float, s: int, t: int
 ) -> tuple[list[int], float]:
     """The published approach: copy the graph, re-weight every edge for the obstacles, Dijkstra."""
     g = copy.deepcopy(base)
-    if spheres:
+    if len(spheres):
         for _, _, d in g.edges(data=True):
-            a = ambient_factor(d["mid"][None], spheres)[0]
+            a = ambient_factor(d["mid"][None], spheres, np.full(len(spheres), eta))[0]
             d["weight"] = float(np.sqrt(a * d["pos"] + d["ori"]))
     length, path = nx.single_source_dijkstra(g, s, t, weight="weight")
     return path, float(length)
@@ -104,10 +106,10 @@ def scenario_replans(
         motion += 1
         replanner = Replanner(planner, goal, limits, settings)
 
-        def obstacles(i: int, k: int = k) -> ObstacleState:
+        def obstacles(i: int, k: int = k) -> Spheres:
             at = np.array([tr[i % len(tr)] for tr in tracks[:k]])
             ahead = np.array([tr[(i + 1) % len(tr)] for tr in tracks[:k]])
-            return ObstacleState(at, (ahead - at) / 0.01, np.zeros_like(at), np.full(k, 0.05))
+            return Spheres(at, (ahead - at) / 0.01, np.zeros_like(at), np.full(k, 0.05))
 
         replanner.first_path(start, obstacles(i))  # the path the re-plans are joined onto
         s, step = 0.0, replanner.path.length / 100
@@ -155,9 +157,9 @@ def main() -> None:
     queries = [(np.r_[ds.position[r[0]], ds.orientation[r[0]]],
                 np.r_[ds.position[r[-1]], ds.orientation[r[-1]]]) for r in rows]  # fmt: skip
 
-    def case(i: int) -> tuple[list[Sphere], np.ndarray, np.ndarray]:
+    def case(i: int) -> tuple[Spheres, np.ndarray, np.ndarray]:
         """Replan i: 1 to 4 obstacles at step i of their tracks, and one demo's end poses."""
-        spheres = [Sphere(tuple(tr[i]), 0.05, 20.0) for tr in tracks[: 1 + i % 4]]
+        spheres = Spheres.at_rest(np.array([tr[i] for tr in tracks[: 1 + i % 4]]), 0.05)
         return spheres, *queries[i % len(queries)]
 
     def replan_times(p: GeodesicPlanner) -> np.ndarray:
@@ -165,18 +167,18 @@ def main() -> None:
         for i in range(args.replans):
             spheres, start, goal = case(i)
             t0 = time.perf_counter()
-            p.set_obstacles(spheres)
+            p.set_obstacles(spheres, ETA)
             p.plan(start, goal)
             times[i] = time.perf_counter() - t0
-        p.set_obstacles([])
+        p.set_obstacles()
         return times
 
     scenario_replans(scenario, queries, tracks, 10)  # loads what the first re-plans compile
     ms, counts = scenario_replans(scenario, queries, tracks, args.replans)
-    scenario.set_obstacles([])
+    scenario.set_obstacles()
     scenario_replans(scenario_refined, queries, tracks, 10)
     ms_scenario_refined = scenario_replans(scenario_refined, queries, tracks, args.replans)[0]
-    scenario_refined.set_obstacles([])
+    scenario_refined.set_obstacles()
     ms_plain = 1e3 * replan_times(planner)
     ms_refined = 1e3 * replan_times(refined)  # with the curve's refinement
     ms_both = 1e3 * replan_times(both)  # both half-planes searched (the CLI's default)
@@ -187,7 +189,7 @@ def main() -> None:
         spheres, start, goal = case(i)
         t0 = time.perf_counter()
         zs, zg = planner.code(start[:3], start[3:]), planner.code(goal[:3], goal[3:])
-        networkx_shortest(base, graph, spheres, graph.nearest_node(zs), graph.nearest_node(zg))
+        networkx_shortest(base, graph, spheres, ETA, graph.nearest_node(zs), graph.nearest_node(zg))
         base_times[i] = time.perf_counter() - t0
 
     b50 = 1e3 * float(np.median(base_times))

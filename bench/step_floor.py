@@ -24,11 +24,11 @@ import pinocchio as pin
 from ruckig import InputParameter, OutputParameter, Ruckig
 
 from controller.controller import CartesianController
-from controller.interface import ObstacleState
 from controller.kernels import broad_phase
 from controller.link_distances import TOUCHING
 from controller.proxsuite_build import proxqp
 from controller.robot_model import RobotModel
+from geometry.spheres import Spheres
 
 FLOOR_PARTS = ("pinocchio", "ruckig", "fcl", "qp")
 RUCKIG_FIELDS = ("current_position", "current_velocity", "current_acceleration",
@@ -64,7 +64,7 @@ class FloorRecorder:
         inp = ctrl.timing.ruckig_input
         self._ruckig = {k: list(getattr(inp, k)) for k in RUCKIG_FIELDS}
 
-    def after(self, ctrl: CartesianController, obstacles: ObstacleState) -> None:
+    def after(self, ctrl: CartesianController, obstacles: Spheres) -> None:
         d, cfg = ctrl.distances, ctrl.cfg.qp
         if len(obstacles):
             caps, obst, exact = broad_phase(

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.dynamics import RobotDynamics
-from controller.interface import ObstacleState
 from controller.kernels import (
     distance_rows_into,
     limit_barrier_into,
@@ -27,6 +26,7 @@ from controller.kernels import (
 )
 from controller.link_distances import DistancePairs, LinkDistances
 from controller.robot_config import QPConfig, RobotConfig
+from geometry.spheres import Spheres
 
 INF = 1e20  # ProxSuite's "no bound"
 
@@ -39,7 +39,7 @@ class StepContext:
 
     dyn: RobotDynamics
     tau_prev: np.ndarray
-    obstacles: ObstacleState
+    obstacles: Spheres
     pairs: DistancePairs
     safety_margin: float
 

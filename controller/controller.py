@@ -25,7 +25,6 @@ from controller.constraints import (
 )
 from controller.dynamics import RobotDynamics
 from controller.impedance import ImpedanceLaw
-from controller.interface import ObstacleState
 from controller.kernels import all_finite, warm_up
 from controller.link_distances import DistancePairs, LinkDistances
 from controller.path_timing import CartesianCommand, PathTiming
@@ -34,6 +33,7 @@ from controller.robot_config import RobotConfig
 from controller.robot_model import RobotModel
 from controller.safety_qp import SafetyQP
 from controller.spline_kernels import warm_up as warm_up_splines
+from geometry.spheres import Spheres
 
 PARTS = ("pinocchio", "ruckig", "impedance", "fcl", "qp")
 
@@ -123,7 +123,7 @@ class CartesianController:
         tau = dyn.M @ (-self.cfg.qp.brake_damping * dyn.dq) + dyn.nle
         return clip_to(tau, window)
 
-    def step(self, q: np.ndarray, dq: np.ndarray, obstacles: ObstacleState) -> StepInfo:
+    def step(self, q: np.ndarray, dq: np.ndarray, obstacles: Spheres) -> StepInfo:
         """Compute the torque to hold until the next step."""
         c = self.counters
         c.steps += 1

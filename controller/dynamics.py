@@ -6,7 +6,9 @@ import numpy as np
 import pinocchio as pin
 
 from controller.kernels import symmetric_from_upper
+from controller.quaternion import matrix_to_quat
 from controller.robot_model import RobotModel
+from geometry.pose import Pose, pose
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -51,6 +53,11 @@ class RobotDynamics:
         self.J_tcp = pin.getFrameJacobian(model, data, self.panda.tcp_frame_id, LWA)
         self.J_world = self._J.copy()  # world-frame joint Jacobians (spatial, at the origin)
         self.dJ_world = self._dJ.copy()
+
+    @property
+    def tcp_pose(self) -> Pose:
+        """The TCP's pose at the last update."""
+        return pose(self.tcp_position, matrix_to_quat(self.tcp_rotation))
 
     def frame_placement(self, frame_id: int) -> pin.SE3:
         return self.data.oMf[frame_id]

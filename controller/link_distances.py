@@ -17,10 +17,10 @@ import fcl
 import numpy as np
 
 from controller.dynamics import RobotDynamics
-from controller.interface import ObstacleState
 from controller.kernels import capsule_ends, near_pairs
 from controller.robot_config import Capsule
 from controller.robot_model import RobotModel
+from geometry.spheres import Spheres
 
 TOUCHING = 1e-6  # m: pairs the exact broad phase puts closer than this get FCL's signed distance
 
@@ -113,7 +113,7 @@ class LinkDistances:
         self._centre = 0.5 * (self.a_world + self.b_world)
         self._placed[:] = False
 
-    def _place_spheres(self, obs: ObstacleState) -> list[fcl.CollisionObject]:
+    def _place_spheres(self, obs: Spheres) -> list[fcl.CollisionObject]:
         """One FCL sphere per obstacle at its current centre (rebuilt if its radius changed)."""
         spheres = self._spheres
         while len(spheres) < len(obs):
@@ -129,7 +129,7 @@ class LinkDistances:
         return out
 
     def compute(
-        self, obs: ObstacleState, influence: float, max_pairs: int, per_obstacle: int | None = None
+        self, obs: Spheres, influence: float, max_pairs: int, per_obstacle: int | None = None
     ) -> DistancePairs:
         """Pairs closer than `influence`, closest first, after `place`: at most `per_obstacle`
         capsules per obstacle (None: all) and `max_pairs` in all. Leaving out a capsule near a
@@ -155,7 +155,7 @@ class LinkDistances:
         return DistancePairs(caps[keep], obst[keep], dist[keep], link_pt[keep], normal[keep],
                              smallest)  # fmt: skip
 
-    def _signed_distances(self, obs: ObstacleState, caps: np.ndarray, obst: np.ndarray,
+    def _signed_distances(self, obs: Spheres, caps: np.ndarray, obst: np.ndarray,
                           overlapping: np.ndarray, dist: np.ndarray,
                           link_pt: np.ndarray) -> None:  # fmt: skip
         """FCL's signed distance (penetration depth) and nearest link point, into `dist` and

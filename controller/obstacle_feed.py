@@ -12,27 +12,27 @@ from __future__ import annotations
 
 import numpy as np
 
-from controller.interface import ObstacleState
 from controller.kernels import valid_obstacles
+from geometry.spheres import Spheres
 
 FAR = 1e3  # m: where an obstacle with no valid state yet is put (outside any influence distance)
 
 
 class ObstacleFeed:
-    """Checks each step's ObstacleState; `rejected` counts the obstacle readings replaced, and
+    """Checks each step's Spheres; `rejected` counts the obstacle readings replaced, and
     `rejected_by` by why (non_finite, outside, stale)."""
 
     def __init__(self, workspace: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         """workspace: (lower, upper) corners (3,) of the box obstacle centres must lie in (None:
         anywhere, as the simulation's scripts park unused spheres far away)."""
-        self._last: ObstacleState | None = None
+        self._last: Spheres | None = None
         self.workspace = workspace
         self.rejected = 0
         self.rejected_steps = 0
         self.rejected_by = {"non_finite": 0, "outside": 0, "stale": 0}
 
-    def accept(self, obs: ObstacleState, stale: np.ndarray | None = None,
-               seen: np.ndarray | None = None) -> ObstacleState:  # fmt: skip
+    def accept(self, obs: Spheres, stale: np.ndarray | None = None,
+               seen: np.ndarray | None = None) -> Spheres:  # fmt: skip
         """`obs` itself when every obstacle is valid, else a copy with the invalid ones replaced
         by their last valid state. stale (K,) bool: readings too old to use; seen (K,) bool: the
         obstacles a feed has reported at all (the others wait far away, outside any workspace:
@@ -64,7 +64,7 @@ class ObstacleFeed:
             bad |= stale
         self.rejected += int(bad.sum())
         self.rejected_steps += 1
-        out = ObstacleState(obs.position.copy(), obs.velocity.copy(),
+        out = Spheres(obs.position.copy(), obs.velocity.copy(),
                             obs.acceleration.copy(), obs.radius.copy())  # fmt: skip
         last = self._last
         if last is not None and len(last) == len(obs):

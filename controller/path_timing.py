@@ -17,6 +17,7 @@ from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ru
 
 from controller.pose_path import PosePath
 from controller.robot_config import TimingLimits
+from geometry.pose import Pose, pose
 
 Array = NDArray[np.float64]
 
@@ -37,6 +38,11 @@ class CartesianCommand(NamedTuple):
     s_dot: float
     done: bool
     s_ddot: float = 0.0
+
+    @property
+    def pose(self) -> Pose:
+        """The commanded pose."""
+        return pose(self.position, self.quat)
 
 
 class PathTiming:

@@ -16,49 +16,28 @@ Magnification factor = log sqrt det M(z).
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 import torch
-from numpy.typing import ArrayLike
 from torch import Tensor
 from torch.func import jacfwd, vmap
 
+from geometry.spheres import Spheres
 from model.vae import GeoVAE
 
 
-@dataclass(frozen=True)
-class Obstacles:
-    """Spherical obstacles of the ambient metric: centres (K, P), radii (K,), eta (K,)."""
-
-    centres: Tensor
-    radii: Tensor
-    eta: Tensor
-
-    @staticmethod
-    def of(
-        centres: ArrayLike | Tensor,
-        radii: ArrayLike | Tensor,
-        eta: ArrayLike | Tensor,
-        dtype: torch.dtype = torch.float32,
-    ) -> Obstacles:
-        """From array-likes; one radius or eta is used for every obstacle."""
-        c = torch.as_tensor(np.asarray(centres), dtype=dtype)
-        c = c.reshape(-1, c.shape[-1])
-        k = c.shape[0]
-        r = torch.as_tensor(radii, dtype=dtype).reshape(-1).expand(k)
-        e = torch.as_tensor(eta, dtype=dtype).reshape(-1).expand(k)
-        return Obstacles(c, r, e)
-
-
-def ambient_factor(x: Tensor, obstacles: Obstacles | None) -> Tensor:
-    """a(x) with M_X(x) = a(x) I: 1 + sum_i eta_i exp(-|x - o_i|^2 / (2 r_i^2)); x (..., P)."""
-    if obstacles is None:
+def ambient_factor(x: Tensor, spheres: Spheres | None = None,
+                   eta: float | np.ndarray = 0.0) -> Tensor:  # fmt: skip
+    """a(x) with M_X(x) = a(x) I: 1 + sum_i eta_i exp(-|x - o_i|^2 / (2 r_i^2)); x (..., P), the
+    spheres' centres o_i and radii r_i, each with its eta_i (one eta for all, or one each)."""
+    if spheres is None or len(spheres) == 0:
         return torch.ones(x.shape[:-1], dtype=x.dtype)
-    c = obstacles.centres.to(x.dtype)
+    c = torch.as_tensor(np.asarray(spheres.position), dtype=x.dtype)
+    r = torch.as_tensor(np.asarray(spheres.radius), dtype=x.dtype)
+    e = torch.as_tensor(np.broadcast_to(np.asarray(eta, dtype=float), (len(spheres),)).copy(),
+                        dtype=x.dtype)  # fmt: skip
     d2 = ((x[..., None, :] - c) ** 2).sum(-1)
-    r = obstacles.radii.to(x.dtype)
-    return 1.0 + (obstacles.eta.to(x.dtype) * torch.exp(-0.5 * d2 / r**2)).sum(-1)
+    return 1.0 + (e * torch.exp(-0.5 * d2 / r**2)).sum(-1)
 
 
 def _embedding(model: GeoVAE):
@@ -85,19 +64,22 @@ def metric_jacobians(model: GeoVAE, z: Tensor) -> dict[str, Tensor]:
     return {"mu": J_mu, "sigma": J_sigma, "m": J_m, "s": J_s, "mu_value": mu_value}
 
 
-def induced_metric(model: GeoVAE, z: Tensor, obstacles: Obstacles | None = None) -> Tensor:
-    """M(z), shape (B, d, d) for z (B, d): a sum of Gram matrices J^T J times positive factors,
-    so symmetric positive semi-definite (up to rounding; not re-symmetrised)."""
+def induced_metric(model: GeoVAE, z: Tensor, spheres: Spheres | None = None,
+                   eta: float | np.ndarray = 0.0) -> Tensor:  # fmt: skip
+    """M(z), shape (B, d, d) for z (B, d), with the ambient metric of `spheres` (each with its
+    eta): a sum of Gram matrices J^T J times positive factors, so symmetric positive
+    semi-definite (up to rounding; not re-symmetrised)."""
     J = metric_jacobians(model, z)
-    a = ambient_factor(J["mu_value"], obstacles)[:, None, None]
+    a = ambient_factor(J["mu_value"], spheres, eta)[:, None, None]
     pos = J["mu"].mT @ J["mu"] + J["sigma"].mT @ J["sigma"]
     ori = J["m"].mT @ J["m"] + J["s"].mT @ J["s"]
     return a * pos + ori
 
 
-def magnification_factor(model: GeoVAE, z: Tensor, obstacles: Obstacles | None = None) -> Tensor:
+def magnification_factor(model: GeoVAE, z: Tensor, spheres: Spheres | None = None,
+                         eta: float | np.ndarray = 0.0) -> Tensor:  # fmt: skip
     """log sqrt det M(z), shape (B,); -inf where M is singular."""
-    return 0.5 * torch.linalg.slogdet(induced_metric(model, z, obstacles)).logabsdet
+    return 0.5 * torch.linalg.slogdet(induced_metric(model, z, spheres, eta)).logabsdet
 
 
 @torch.no_grad()

@@ -9,9 +9,10 @@ import numpy as np
 import torch
 from matplotlib.figure import Figure  # the object API: no pyplot, no display needed
 
+from geometry.spheres import Spheres
 from model.atomic_file import atomic_target
 from model.dataset import DemoDataset
-from model.metric import Obstacles, magnification_factor, variance_measure
+from model.metric import magnification_factor, variance_measure
 from model.vae import GeoVAE
 
 
@@ -70,7 +71,8 @@ def plot_geodesic(
     ds: DemoDataset,
     latent_curve: np.ndarray,
     out: Path,
-    obstacles: Obstacles | None = None,
+    spheres: Spheres | None = None,
+    eta: float | np.ndarray = 0.0,
     title: str = "",
 ) -> Path:
     """Paper Fig. 7 (left): the magnification factor (with the obstacles' ambient metric), the
@@ -79,7 +81,7 @@ def plot_geodesic(
     z_data = encode_dataset(model, ds)
     Z0, Z1, grid = latent_grid(np.concatenate([z_data, latent_curve]), n=120)
     zt = torch.as_tensor(grid, dtype=torch.float32)
-    chunks = [magnification_factor(model, c, obstacles).detach().numpy()
+    chunks = [magnification_factor(model, c, spheres, eta).detach().numpy()
               for c in torch.split(zt, 1024)]  # fmt: skip
     mag = np.concatenate(chunks).reshape(Z0.shape)
     fig = Figure(figsize=(6.4, 5.2), constrained_layout=True)
@@ -87,10 +89,10 @@ def plot_geodesic(
     im = ax.pcolormesh(Z0, Z1, mag, shading="auto", cmap="viridis")
     fig.colorbar(im, ax=ax, shrink=0.85, label="log sqrt det M(z)")
     ax.scatter(z_data[:, 0], z_data[:, 1], s=2, c="white", alpha=0.5, edgecolors="none")
-    if obstacles is not None:
+    if spheres is not None and len(spheres):
         with torch.no_grad():
             mu = model.decode(zt)[0].numpy()
-        for c, r in zip(obstacles.centres.numpy(), obstacles.radii.numpy(), strict=True):
+        for c, r in zip(spheres.position, spheres.radius, strict=True):
             inside = np.linalg.norm(mu - c, axis=1).reshape(Z0.shape) / r
             ax.contour(Z0, Z1, inside, levels=[1.0], colors="red", linewidths=1.5)
     ax.plot(latent_curve[:, 0], latent_curve[:, 1], color="orange", lw=2, label="geodesic")

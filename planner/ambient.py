@@ -2,7 +2,9 @@
 
     M_X(x) = a(x) I,   a(x) = 1 + sum_i eta_i exp(-|x - o_i|^2 / (2 r_i^2)).
 
-A soft constraint: eta scales how much longer a path through the obstacle becomes. numpy twin of
+A soft constraint: eta scales how much longer a path through the obstacle becomes. The spheres
+are geometry.spheres.Spheres (their centres and radii; velocities play no part here), each with
+its eta beside them. numpy twin of
 model.metric.ambient_factor (ambient_factor), and the same factor for compiled kernels
 (factor_between: the planner's run time).
 """
@@ -10,46 +12,51 @@ model.metric.ambient_factor (ambient_factor), and the same factor for compiled k
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+
+from geometry.spheres import Spheres
 
 # beyond this distance an obstacle changes an edge weight's ambient factor by less than this
 INFLUENCE_TOLERANCE = 1e-9
 
 
-@dataclass(frozen=True)
-class Sphere:
-    """An obstacle of the ambient metric: centre (P,) in metres, radius r (m), cost scale eta."""
+def etas(spheres: Spheres, eta: float | np.ndarray) -> np.ndarray:
+    """(K,) the cost scale of each sphere (one eta for all, or one each)."""
+    return np.broadcast_to(np.asarray(eta, dtype=float), (len(spheres),)).copy()
 
-    centre: tuple[float, ...]
-    radius: float
-    eta: float
 
-    def __post_init__(self) -> None:
-        if not all(math.isfinite(c) for c in self.centre):
-            raise ValueError(f"obstacle centre must be finite (got {self.centre})")
-        if not (self.radius > 0 and math.isfinite(self.radius)):
-            raise ValueError(f"obstacle radius must be positive (got {self.radius})")
-        if not (self.eta >= 0 and math.isfinite(self.eta)):
-            raise ValueError(f"obstacle eta must be non-negative (got {self.eta})")
+def check_spheres(spheres: Spheres, eta: np.ndarray, position_dim: int) -> None:
+    """ValueError (one line) for spheres the metric cannot take: centres of the wrong size or
+    not finite, radii not positive, eta negative or not finite."""
+    if len(spheres) and spheres.position.shape[1] != position_dim:
+        raise ValueError(f"obstacle centre has {spheres.position.shape[1]} values, the model's "
+                         f"positions {position_dim}")  # fmt: skip
+    for c, r, e in zip(spheres.position.tolist(), spheres.radius.tolist(), eta.tolist(),
+                       strict=True):  # fmt: skip
+        if not all(math.isfinite(x) for x in c):
+            raise ValueError(f"obstacle centre must be finite (got {tuple(c)})")
+        if not (r > 0 and math.isfinite(r)):
+            raise ValueError(f"obstacle radius must be positive (got {r})")
+        if not (e >= 0 and math.isfinite(e)):
+            raise ValueError(f"obstacle eta must be non-negative (got {e})")
 
-    def influence_radius(self, tolerance: float = INFLUENCE_TOLERANCE) -> float:
-        """Distance beyond which eta exp(-d^2 / 2r^2) < tolerance."""
-        if self.eta <= tolerance:
-            return 0.0
-        return self.radius * math.sqrt(2.0 * math.log(self.eta / tolerance))
+
+def influence_radius(spheres: Spheres, eta: np.ndarray,
+                     tolerance: float = INFLUENCE_TOLERANCE) -> list[float]:  # fmt: skip
+    """Each sphere's distance beyond which eta exp(-d^2 / 2r^2) < tolerance."""
+    return [0.0 if e <= tolerance else r * math.sqrt(2.0 * math.log(e / tolerance))
+            for r, e in zip(spheres.radius.tolist(), eta.tolist(), strict=True)]  # fmt: skip
 
 
 def sphere_arrays(
-    spheres: list[Sphere] | tuple[Sphere, ...], dim: int
+    spheres: Spheres, eta: np.ndarray, dim: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(centres (K, dim), scale -1 / (2 r^2) (K,), eta (K,)) of the spheres, for the kernels."""
-    centres = np.array([sp.centre for sp in spheres], dtype=float).reshape(-1, dim)
-    scale = np.array([-0.5 / sp.radius**2 for sp in spheres], dtype=float)
-    eta = np.array([sp.eta for sp in spheres], dtype=float)
-    return centres, scale, eta
+    centres = np.array(spheres.position, dtype=float).reshape(-1, dim)
+    scale = np.array([-0.5 / r**2 for r in spheres.radius.tolist()], dtype=float)
+    return centres, scale, np.array(eta, dtype=float)
 
 
 @njit(cache=True)
@@ -66,10 +73,10 @@ def factor_between(x, y, i, centres, scale, eta):
     return a
 
 
-def ambient_factor(x: np.ndarray, spheres: list[Sphere] | tuple[Sphere, ...]) -> np.ndarray:
+def ambient_factor(x: np.ndarray, spheres: Spheres, eta: np.ndarray) -> np.ndarray:
     """a(x) for positions x (B, P)."""
     a = np.ones(len(x))
-    for sp in spheres:
-        d2 = ((x - np.asarray(sp.centre)) ** 2).sum(-1)
-        a += sp.eta * np.exp(-0.5 * d2 / sp.radius**2)
+    for c, r, e in zip(spheres.position, spheres.radius.tolist(), eta.tolist(), strict=True):
+        d2 = ((x - c) ** 2).sum(-1)
+        a += e * np.exp(-0.5 * d2 / r**2)
     return a

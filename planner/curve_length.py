@@ -10,18 +10,19 @@ for a few thousand segments a query.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 from numba import njit
 
-from planner.ambient import Sphere, factor_between, sphere_arrays
+from geometry.spheres import Spheres
+from planner.ambient import etas, factor_between, sphere_arrays
 from planner.numpy_vae import Decoded
 
 
-def segment_lengths(d: Decoded, spheres: Sequence[Sphere] = ()) -> np.ndarray:
-    """(B-1,) embedding lengths of the segments between B consecutive decoded samples."""
-    return pair_lengths(d.take(slice(0, -1)), d.take(slice(1, None)), spheres)
+def segment_lengths(d: Decoded, spheres: Spheres | None = None,
+                    eta: float | np.ndarray = 0.0) -> np.ndarray:  # fmt: skip
+    """(B-1,) embedding lengths of the segments between B consecutive decoded samples, with the
+    metric of `spheres` (each with its cost scale `eta`; None: no obstacles)."""
+    return pair_lengths(d.take(slice(0, -1)), d.take(slice(1, None)), spheres, eta)
 
 
 def embedding_parts(a: Decoded, b: Decoded) -> tuple[np.ndarray, np.ndarray]:
@@ -30,9 +31,13 @@ def embedding_parts(a: Decoded, b: Decoded) -> tuple[np.ndarray, np.ndarray]:
     return _parts(*_arrays(a), *_arrays(b))
 
 
-def pair_lengths(a: Decoded, b: Decoded, spheres: Sequence[Sphere] = ()) -> np.ndarray:
+def pair_lengths(a: Decoded, b: Decoded, spheres: Spheres | None = None,
+                 eta: float | np.ndarray = 0.0) -> np.ndarray:  # fmt: skip
     """(B,) embedding lengths of the segments from each decoded sample of a to the same row of b."""
-    return _lengths(*_arrays(a), *_arrays(b), *sphere_arrays(tuple(spheres), a.mu.shape[1]))
+    P = a.mu.shape[1]
+    if spheres is None:
+        spheres = Spheres.empty(P)
+    return _lengths(*_arrays(a), *_arrays(b), *sphere_arrays(spheres, etas(spheres, eta), P))
 
 
 def _arrays(d: Decoded) -> tuple[np.ndarray, ...]:

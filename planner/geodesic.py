@@ -22,7 +22,8 @@ from itertools import pairwise
 
 import numpy as np
 
-from planner.ambient import Sphere
+from geometry.spheres import Spheres
+from planner.ambient import etas
 from planner.curve_length import pair_lengths, segment_lengths
 from planner.graph_search import astar
 from planner.latent_graph import CUT_FACTOR, LatentGraph, check_obstacles
@@ -94,7 +95,8 @@ class GeodesicPlanner:
         self._graphs = (graph,) if mirror is None else (graph, mirror)
         self._g = graph  # the graph the current query works on
         self.off_manifold_m, self.off_manifold_deg = off_manifold_m, off_manifold_deg
-        self._obstacles: tuple = ((), False, 0.0)  # (spheres, hard, clearance) of the queries
+        # (spheres, eta, hard, clearance) of the queries
+        self._obstacles: tuple = (None, 0.0, False, 0.0)
         self._stale = [False] * len(self._graphs)  # graphs not yet re-weighted for them
 
     @property
@@ -105,13 +107,20 @@ class GeodesicPlanner:
         return self._graphs
 
     def set_obstacles(
-        self, spheres: Sequence[Sphere], hard: bool = False, clearance: float = 0.0
+        self,
+        spheres: Spheres | None = None,
+        eta: float | np.ndarray = 0.0,
+        hard: bool = False,
+        clearance: float = 0.0,
     ) -> None:
         """The obstacles of the following queries (planner.latent_graph.LatentGraph). Each
         graph is re-weighted when a query first searches it (a re-plan that stays in its
         half-plane re-weights one graph, not both)."""
-        check_obstacles(spheres, clearance, self.vae.position_dim)
-        self._obstacles = (tuple(spheres), bool(hard), float(clearance))
+        if spheres is None:
+            spheres = Spheres.empty(self.vae.position_dim)
+        eta = etas(spheres, eta)
+        check_obstacles(spheres, eta, clearance, self.vae.position_dim)
+        self._obstacles = (spheres, eta, bool(hard), float(clearance))
         self._stale = [True] * len(self._graphs)
 
     def _sync(self, g: LatentGraph) -> None:
@@ -251,7 +260,7 @@ class GeodesicPlanner:
         nodes, owner = np.concatenate(blocks), np.repeat(np.arange(len(codes)), sizes)
         d = self._decode(np.vstack([codes, 0.5 * (codes[owner] + g.nodes[nodes])]))
         here, mid, node = d.take(owner), d.take(slice(len(codes), None)), g.decoded.take(nodes)
-        cost = pair_lengths(here, mid, g.spheres) + pair_lengths(mid, node, g.spheres)
+        cost = pair_lengths(here, mid, g.spheres, g.eta) + pair_lengths(mid, node, g.spheres, g.eta)
         if g.keep_out is not None:
             blocked = g.inside_keep_out(mid.mu, CUT_FACTOR) | g.inside_keep_out(here.mu, CUT_FACTOR)
             cost[blocked] = np.inf
@@ -271,7 +280,7 @@ class GeodesicPlanner:
         points = np.vstack([z0, g.nodes[path], z1])
         ends = self._decode(np.stack([z0, z1]))
         dec = Decoded.stack([ends.take([0]), g.decoded.take(path), ends.take([1])])
-        step = segment_lengths(dec, g.spheres)
+        step = segment_lengths(dec, g.spheres, g.eta)
         if g.inside(points).all():
             kept, seg = g.shortcut(points, step, RUNS, NO_LONGER)
             return points[kept], seg
@@ -301,7 +310,7 @@ class GeodesicPlanner:
         frac = (np.arange(counts.sum()) - np.repeat(starts, counts)) / np.repeat(counts - 1, counts)
         z = np.repeat(a, counts, axis=0) + frac[:, None] * np.repeat(b - a, counts, axis=0)
         d = self._decode(z)
-        seg = segment_lengths(d, g.spheres)
+        seg = segment_lengths(d, g.spheres, g.eta)
         out = np.add.reduceat(seg, starts)  # each run's sum; the joints between runs excluded:
         joints = np.cumsum(counts)[:-1] - 1
         out[:-1] -= seg[joints]
@@ -349,7 +358,7 @@ class GeodesicPlanner:
         arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(d.mu, axis=0), axis=1))]
         return Geodesic(
             position=d.mu, orientation=q, latent=latent, arc_length=arc,
-            length=float(segment_lengths(d, self._g.spheres).sum()),
+            length=float(segment_lengths(d, self._g.spheres, self._g.eta).sum()),
             graph_length=float(graph_length), goal_sign=sign, half=self._g.half, warnings=notes,
         )  # fmt: skip
 
@@ -370,7 +379,7 @@ class GeodesicPlanner:
             run = points[:-1, None] * (1.0 - frac)[:, None] + points[1:, None] * frac[:, None]
             dense.append(run.reshape(-1, 2))
         dense = np.vstack([*dense, pieces[-1][-1:]])
-        step = segment_lengths(g.interpolate(dense), g.spheres)
+        step = segment_lengths(g.interpolate(dense), g.spheres, g.eta)
         cum = np.r_[0.0, np.cumsum(np.maximum(step, 1e-15))]
         u = np.linspace(0.0, cum[-1], self.samples)
         return np.stack([np.interp(u, cum, dense[:, k]) for k in range(2)], axis=1)

@@ -28,7 +28,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planner.ambient import Sphere, sphere_arrays
+from geometry.spheres import Spheres
+from planner.ambient import check_spheres, etas, influence_radius, sphere_arrays
 from planner.curve_length import embedding_parts, pair_lengths
 from planner.curve_refine import refine_curve
 from planner.decoded_field import decode_on_field, greedy_shortcut, straight_lengths
@@ -52,16 +53,13 @@ FINE = 2
 DECODE_CHUNK = 4096  # decoder batch while building it (the RBF distances: B x 500 values)
 
 
-def check_obstacles(spheres: Sequence[Sphere], clearance: float, position_dim: int) -> None:
-    """ValueError (one line) for a negative or non-finite clearance or a centre of the wrong
-    size."""
+def check_obstacles(spheres: Spheres, eta: np.ndarray, clearance: float,
+                    position_dim: int) -> None:  # fmt: skip
+    """ValueError (one line) for a negative or non-finite clearance, or spheres the metric
+    cannot take (planner.ambient.check_spheres)."""
     if not (clearance >= 0 and np.isfinite(clearance)):
         raise ValueError(f"clearance must be non-negative (got {clearance})")
-    for sp in spheres:
-        if len(sp.centre) != position_dim:
-            raise ValueError(
-                f"obstacle centre has {len(sp.centre)} values, the model's positions {position_dim}"
-            )
+    check_spheres(spheres, eta, position_dim)
 
 
 class LatentGraph:
@@ -108,18 +106,19 @@ class LatentGraph:
                          np.empty(E, dtype=bool))  # fmt: skip
         self._cut: np.ndarray | None = None  # edges cut by the hard mode (weight inf)
         self._cut_weights = np.empty(0)  # and the weights the obstacles' metric gave them
-        self.spheres: tuple[Sphere, ...] = ()
+        self.spheres = Spheres.empty(self.vae.position_dim)  # the obstacles
+        self.eta = np.zeros(0)  # and their cost scales
         self.keep_out: float | None = None  # hard mode: the clearance kept beyond each radius
         # obstacles only lengthen edges: obstacle-free distances bound the search from below
         self.landmarks = landmark_distances(self.indptr, self.indices, self.weights, LANDMARKS)
         # load (or compile) the re-weighting and cutting kernels now; clearing restores the
         # obstacle-free weights bit for bit
-        tiny = (Sphere(tuple(d.mu[0]), 1e-6, 1.0),)
-        self.set_obstacles(tiny, hard=True)
+        tiny = Spheres.at_rest(d.mu[0], 1e-6)
+        self.set_obstacles(tiny, 1.0, hard=True)
         self.connects(np.zeros(1, dtype=np.int64), np.ones(1, dtype=np.int64))
-        self.set_obstacles(tiny)  # the soft fallback's restore
-        self.set_obstacles(tiny, hard=True)
-        self.set_obstacles(())
+        self.set_obstacles(tiny, 1.0)  # the soft fallback's restore
+        self.set_obstacles(tiny, 1.0, hard=True)
+        self.set_obstacles()
         self.interpolate(self.nodes[:1])  # and the field's kernels
         self.straight_lengths(self.nodes[:1], self.nodes[1:2])
         self.shortcut(self.nodes[:3], np.ones(2), (2,), 1.0)
@@ -159,22 +158,32 @@ class LatentGraph:
     # ---- obstacles ----------------------------------------------------------------------------
 
     def set_obstacles(
-        self, spheres: Sequence[Sphere], hard: bool = False, clearance: float = 0.0
+        self,
+        spheres: Spheres | None = None,
+        eta: float | np.ndarray = 0.0,
+        hard: bool = False,
+        clearance: float = 0.0,
     ) -> int:
-        """Make `spheres` the obstacles (replacing the previous ones); returns the number of
-        edges written. hard: paths must keep `clearance` (metres) beyond each radius; the graph
-        is cut at every edge whose end nodes or midpoint decode to within the radius plus
+        """Make `spheres` the obstacles (replacing the previous ones; None: none), each with its
+        cost scale `eta` (one for all, or one each); returns the number of edges written.
+        hard: paths must keep `clearance` (metres) beyond each radius; the graph is cut at every
+        edge whose end nodes or midpoint decode to within the radius plus
         CUT_FACTOR x clearance of a centre, so that the smooth curve between them keeps it too
         (GeodesicPlanner checks)."""
-        check_obstacles(spheres, clearance, self.vae.position_dim)
-        if not hard and self._cut is not None and tuple(spheres) == self.spheres:
+        if spheres is None:
+            spheres = Spheres.empty(self.vae.position_dim)
+        eta = etas(spheres, eta)
+        check_obstacles(spheres, eta, clearance, self.vae.position_dim)
+        if (not hard and self._cut is not None and spheres.same_as(self.spheres)
+                and np.array_equal(eta, self.eta)):  # fmt: skip
             # the same spheres, soft (a re-plan the hard mode walled off): the cut edges get
             # back the weights the metric gave them, bit for bit those of a full re-weighting
             uncut_edges(self.weights, self.slots, self._cut, self._cut_weights)
             written, self._cut, self.keep_out = len(self._cut), None, None
             return written
-        centres, scale, eta = sphere_arrays(tuple(spheres), self.vae.position_dim)
-        reach2 = np.array([sp.influence_radius() ** 2 for sp in spheres], dtype=float)
+        radius = spheres.radius.tolist()
+        centres, scale, eta_k = sphere_arrays(spheres, eta, self.vae.position_dim)
+        reach2 = np.array([r**2 for r in influence_radius(spheres, eta)], dtype=float)
         if self._cut is not None:  # the previous call's hard cuts: restore those edges first
             restore_edges(self.weights, self.slots, self._cut, self.base_weights, self._changed)
             self._cut = None
@@ -182,20 +191,20 @@ class LatentGraph:
             self._scratch = (np.empty((len(spheres), len(self.edges))),
                              np.empty((len(spheres), len(self.edges)), dtype=bool),
                              *self._scratch[2:])  # fmt: skip
-        cut2 = np.array([(sp.radius + CUT_FACTOR * clearance) ** 2 if hard else -1.0
-                         for sp in spheres])  # fmt: skip
+        cut2 = np.array([(r + CUT_FACTOR * clearance) ** 2 if hard else -1.0
+                         for r in radius])  # fmt: skip
         written = reweight_edges(
             self._mid_t, self.pos_part, self.ori_part, self.base_weights, self.slots,
-            self.weights, centres, scale, eta, reach2, self._changed, self._scratch,
+            self.weights, centres, scale, eta_k, reach2, self._changed, self._scratch,
             cut2, self._mid_cut,
         )  # fmt: skip
-        if hard and spheres:
+        if hard and len(spheres):
             cut = hard_cut(self._node_t, *self._edge_ends, centres, cut2, self._mid_cut,
                            *self._node_scratch)  # fmt: skip
             self._cut_weights = cut_edges(self.weights, self.slots, cut)  # their soft weights
             self._cut = cut
             written += len(cut)
-        self.spheres = tuple(spheres)
+        self.spheres, self.eta = spheres, eta
         self.keep_out = float(clearance) if hard else None
         return int(written)
 
@@ -219,9 +228,9 @@ class LatentGraph:
         `factor` x the clearance (all False outside the hard mode)."""
         inside = np.zeros(len(positions), dtype=bool)
         if self.keep_out is not None:
-            for sp in self.spheres:
-                reach = sp.radius + factor * self.keep_out
-                inside |= ((positions - np.asarray(sp.centre)) ** 2).sum(1) < reach**2
+            for c, r in zip(self.spheres.position, self.spheres.radius.tolist(), strict=True):
+                reach = r + factor * self.keep_out
+                inside |= ((positions - c) ** 2).sum(1) < reach**2
         return inside
 
     def violates_keep_out(self, positions: np.ndarray) -> bool:
@@ -252,10 +261,11 @@ class LatentGraph:
     def _metric_args(self, factor: float = CUT_FACTOR) -> tuple:
         """(centres, -1 / (2 r^2), eta, squared keep-out radii or none) of the obstacles; the
         keep-out reaches radius + factor x clearance."""
-        centres, sq, eta = sphere_arrays(self.spheres, self.vae.position_dim)
+        centres, sq, eta = sphere_arrays(self.spheres, self.eta, self.vae.position_dim)
         reach2 = np.empty(0)
         if self.keep_out is not None:
-            reach2 = np.array([sp.radius + factor * self.keep_out for sp in self.spheres]) ** 2
+            radius = self.spheres.radius.tolist()
+            reach2 = np.array([r + factor * self.keep_out for r in radius]) ** 2
         return centres, sq, eta, reach2
 
     def straight_lengths(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:

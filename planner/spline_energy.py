@@ -12,13 +12,11 @@ graph geodesic). Energy, not length, is minimised, so the result is traversed at
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
-from planner.ambient import Sphere
+from geometry.spheres import Spheres
 from planner.curve_length import segment_lengths
 from planner.numpy_vae import NumpyVAE
 
@@ -26,7 +24,8 @@ from planner.numpy_vae import NumpyVAE
 def spline_energy_geodesic(
     vae: NumpyVAE,
     initial: np.ndarray,
-    spheres: Sequence[Sphere] = (),
+    spheres: Spheres | None = None,
+    eta: float | np.ndarray = 0.0,
     n_control: int = 8,
     samples: int = 100,
     max_iter: int = 200,
@@ -47,10 +46,10 @@ def spline_energy_geodesic(
         return CubicSpline(knots, ctrl, bc_type="natural")(t)
 
     def energy(free: np.ndarray) -> float:
-        lengths = segment_lengths(vae.decode(curve(free)), spheres)
+        lengths = segment_lengths(vae.decode(curve(free)), spheres, eta)
         return float((samples - 1) * np.sum(lengths**2))
 
     res = minimize(energy, ctrl0[1:-1].ravel(), method="L-BFGS-B",
                    options={"maxiter": max_iter})  # fmt: skip
     z = curve(res.x)
-    return z, float(segment_lengths(vae.decode(z), spheres).sum())
+    return z, float(segment_lengths(vae.decode(z), spheres, eta).sum())

@@ -33,8 +33,8 @@ from typing import NamedTuple
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from controller.interface import ObstacleState
 from controller.pose_path import PosePath
+from geometry.spheres import Spheres
 from replanning.answer_packing import PlanAnswer, pack_answer, unpack_answer
 from replanning.replanner import Replanner
 
@@ -165,7 +165,7 @@ def _serve(conn: Connection, sh: _Shared, replanner: Replanner, cpu: int | None,
         k = int(f[_COUNT])
         position, radius = f[_CENTRES][: 3 * k].reshape(k, 3), f[_RADII][:k]
         velocity = f[_VELOCITIES][: 3 * k].reshape(k, 3)
-        obstacles = ObstacleState(position, velocity, np.zeros_like(position), radius)
+        obstacles = Spheres(position, velocity, np.zeros_like(position), radius)
         if kind == _STOP:
             _send(conn, sh, replanner.stats)
             return
@@ -217,7 +217,7 @@ class PlannerProcess:
         self.answers = 0  # answers received (usable or not)
         self.died = False  # the process ended: no more re-plans
 
-    def _ask(self, kind: float, based_on: int, s: float, obstacles: ObstacleState,
+    def _ask(self, kind: float, based_on: int, s: float, obstacles: Spheres,
              s_dot: float = 0.0, delay: float = 0.0, goal=None, start=None) -> None:  # fmt: skip
         """Write a request into the control block and bump its counter (no system call).
         Refused while two peeked answers are unread: the planner could then write the older
@@ -245,7 +245,7 @@ class PlannerProcess:
         self,
         s: float,
         s_dot: float,
-        obstacles: ObstacleState,
+        obstacles: Spheres,
         based_on: int | None = None,
         delay: float = 0.0,
     ) -> None:
@@ -256,7 +256,7 @@ class PlannerProcess:
         self._ask(_PLAN, path_id, s, obstacles, s_dot, delay)
 
     def request_leg(
-        self, s: float, goal: np.ndarray, start: np.ndarray, obstacles: ObstacleState
+        self, s: float, goal: np.ndarray, start: np.ndarray, obstacles: Spheres
     ) -> None:
         """Ask for the first path of a new leg, from the pose `start` (the command at rest, at
         arc length s of the tracked path) to `goal`."""
@@ -351,7 +351,7 @@ class PlannerProcess:
                     break
                 time.sleep(0.001)
             if not self.died and self._proc.is_alive():
-                self._ask(_STOP, 0, 0.0, ObstacleState.empty())
+                self._ask(_STOP, 0, 0.0, Spheres.empty())
                 t0 = time.perf_counter()
                 while time.perf_counter() - t0 < 2.0 and self._proc.is_alive():
                     note = self._arrived()

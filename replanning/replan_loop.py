@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from controller.controller import CartesianController
-from controller.interface import ObstacleState
+from geometry.spheres import Spheres
 from planner.geodesic import PlanningError
 from replanning.planner_process import AnswerNote, PlanAnswer, PlannerProcess
 from replanning.replanner import Replanner, ReplanStats
@@ -132,7 +132,7 @@ class LockstepReplans:
     def kill(self) -> None:
         self.died = True
 
-    def step(self, i: int, ctrl: CartesianController, obs: ObstacleState) -> None:
+    def step(self, i: int, ctrl: CartesianController, obs: Spheres) -> None:
         cmd = ctrl.timing.last_command
         if cmd is None:
             return
@@ -155,7 +155,7 @@ class LockstepReplans:
             ctrl.set_path(new, near=0.0)  # the new path starts at the command
             self._curve(i)
 
-    def leg(self, i: int, ctrl: CartesianController, goal: np.ndarray, obs: ObstacleState) -> None:
+    def leg(self, i: int, ctrl: CartesianController, goal: np.ndarray, obs: Spheres) -> None:
         """At rest at the end of a path: plan the next leg, from the command's pose to `goal`
         (a repeated skill), and follow it; if there is none now, try again 0.1 s later."""
         cmd = ctrl.timing.last_command
@@ -163,7 +163,7 @@ class LockstepReplans:
             return
         self.replanner.goal = np.asarray(goal, dtype=float)
         try:
-            path = self.replanner.first_path(np.r_[cmd.position, cmd.quat], obs)
+            path = self.replanner.first_path(cmd.pose, obs)
         except PlanningError:
             self._leg_retry = i + 100
             return
@@ -225,7 +225,7 @@ class AsyncReplans:
         self.proc.kill()
 
     def step(
-        self, i: int, ctrl: CartesianController, obs: ObstacleState, budget_us: float = math.inf
+        self, i: int, ctrl: CartesianController, obs: Spheres, budget_us: float = math.inf
     ) -> None:
         """One control step's share: switch in the answer read last step; or read the answer
         that arrived (copy it out, rebuild its path); or look whether one has arrived and, if it
@@ -288,7 +288,7 @@ class AsyncReplans:
         self._deferred_run += 1
         return True
 
-    def leg(self, i: int, ctrl: CartesianController, goal: np.ndarray, obs: ObstacleState) -> None:
+    def leg(self, i: int, ctrl: CartesianController, goal: np.ndarray, obs: Spheres) -> None:
         """At rest at the end of a path: ask the planner process for the next leg, from the
         command's pose to `goal`; it is switched in like a re-plan (and asked again 0.1 s later
         if the planner found none)."""
@@ -298,13 +298,13 @@ class AsyncReplans:
             return
         if i < self._leg_retry:
             return
-        proc.request_leg(cmd.s, goal, np.r_[cmd.position, cmd.quat], obs)
+        proc.request_leg(cmd.s, goal, cmd.pose, obs)
         self.replanner.remember(obs)
         self._last_request = i
         self._leg_retry = i + 100
 
     def _ask(
-        self, i: int, s: float, s_dot: float, obs: ObstacleState, based_on: int | None = None
+        self, i: int, s: float, s_dot: float, obs: Spheres, based_on: int | None = None
     ) -> None:
         self.proc.request(s, s_dot, obs, based_on, self.delay)
         self.replanner.remember(obs)

@@ -18,13 +18,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import quat_make_continuous
 from controller.robot_config import TimingLimits
 from controller.spline_kernels import turn_rows
 from controller.spline_kernels import warm_up as warm_up_splines
-from planner.ambient import Sphere
+from geometry.spheres import Spheres
 from planner.geodesic import Geodesic, GeodesicPlanner, PlanningError
 from planner.latent_graph import CUT_FACTOR
 
@@ -33,21 +32,19 @@ END_GAP = 0.02  # m: a keep-out shrunk to leave the start and goal out keeps thi
 MIN_RADIUS = 0.005  # m: no planner sphere is shrunk below this
 
 
-def leaving_ends(spheres: list[Sphere], ends: list[np.ndarray], cut: float) -> list[Sphere]:
+def leaving_ends(spheres: Spheres, ends: list[np.ndarray], cut: float) -> Spheres:
     """The planner spheres, each shrunk where the start or the goal position (`ends`) lies
     within its keep-out (radius + `cut`, the hard graph's cut) to leave both END_GAP outside it.
     A keep-out holding an end walls the goal off: the plan then falls back to the soft metric
     and runs through the sphere, and the QP holds the arm in front of it. An arm held there has
     its hand within the inflated sphere, so each re-plan from it would fail the same way.
     Shrunk, the keep-out still takes the path round the sphere as far as the ends allow."""
-    out = []
-    for sp in spheres:
-        c = np.asarray(sp.centre)
+    radius = spheres.radius.copy()
+    for k, c in enumerate(spheres.position):
         near = min(float(np.linalg.norm(e - c)) for e in ends)
-        if near < sp.radius + cut + END_GAP:
-            sp = Sphere(sp.centre, max(near - cut - END_GAP, MIN_RADIUS), sp.eta)
-        out.append(sp)
-    return out
+        if near < radius[k] + cut + END_GAP:
+            radius[k] = max(near - cut - END_GAP, MIN_RADIUS)
+    return Spheres(spheres.position, spheres.velocity, spheres.acceleration, radius)
 
 
 @dataclass(frozen=True)
@@ -179,14 +176,15 @@ class Replanner:
         self._shaped_by: dict[int, tuple[tuple[float, ...], float]] = {}
 
     # ---- obstacles ------------------------------------------------------------------------
-    def spheres(self, obstacles: ObstacleState) -> list[Sphere]:
+    def spheres(self, obstacles: Spheres) -> Spheres:
         """The planner's spheres: each obstacle, inflated; with `plan_speed` set, only those no
         faster than it (a blunter cut than `horizon`, off by default: docs/safety.md weighs
         it)."""
-        return [sp for _, sp, _ in self.planned(obstacles)]
+        return self.planned(obstacles)[1]
 
-    def planned(self, obstacles: ObstacleState) -> list[tuple[int, Sphere, float]]:
-        """(obstacle index, planner sphere, horizon) of each of `spheres`. The horizon is how
+    def planned(self, obstacles: Spheres) -> tuple[list[int], Spheres, list[float]]:
+        """(the obstacles' indices, their planner spheres, their horizons) of the obstacles the
+        planner takes in (each inflated; `plan_speed`: only the slow enough). The horizon is how
         far ahead of the arm (m of path) the sphere's present place still says where it will
         be: R V / v, the way the command covers at its top speed V while the sphere, at its
         speed v, moves by its planner radius R (infinite at rest or with `horizon` off).
@@ -197,25 +195,33 @@ class Replanner:
         s = self.settings
         fast = math.inf if s.plan_speed is None else s.plan_speed
         top = self.limits.max_linear_velocity
-        out = []
-        for k, (c, v, r) in enumerate(zip(obstacles.position.tolist(),
-                                          obstacles.velocity.tolist(),
-                                          obstacles.radius.tolist(), strict=True)):  # fmt: skip
+        keep: list[int] = []
+        radii: list[float] = []
+        reach: list[float] = []
+        for k, (v, r) in enumerate(zip(obstacles.velocity.tolist(), obstacles.radius.tolist(),
+                                       strict=True)):  # fmt: skip
             speed = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
             if speed > fast:
                 continue
             radius = r + s.inflate
-            reach = math.inf if not s.horizon or speed == 0.0 else radius * top / speed
-            out.append((k, Sphere((c[0], c[1], c[2]), radius, s.eta), reach))
-        return out
+            keep.append(k)
+            radii.append(radius)
+            reach.append(math.inf if not s.horizon or speed == 0.0 else radius * top / speed)
+        o = obstacles
+        spheres = Spheres(o.position[keep], o.velocity[keep], o.acceleration[keep],
+                          np.array(radii, dtype=float))  # fmt: skip
+        return keep, spheres, reach
 
-    def near_spheres(self, at: np.ndarray, obstacles: ObstacleState) -> dict[int, Sphere]:
-        """The planner spheres a plan from position `at` goes round, by obstacle index: those
-        whose keep-out the arm can reach within their horizon (`planned`)."""
-        return {k: sp for k, sp, reach in self.planned(obstacles)
-                if math.dist(at, sp.centre) - sp.radius <= reach}  # fmt: skip
+    def near_spheres(self, at: np.ndarray, obstacles: Spheres) -> tuple[list[int], Spheres]:
+        """(the obstacles' indices, their planner spheres) that a plan from position `at` goes
+        round: those whose keep-out the arm can reach within their horizon (`planned`)."""
+        keep, spheres, reach = self.planned(obstacles)
+        near = [j for j, (c, r, h) in enumerate(zip(spheres.position.tolist(),
+                                                    spheres.radius.tolist(), reach, strict=True))
+                if math.dist(at, c) - r <= h]  # fmt: skip
+        return [keep[j] for j in near], spheres.take(near)
 
-    def shape_is_stale(self, obstacles: ObstacleState) -> bool:
+    def shape_is_stale(self, obstacles: Spheres) -> bool:
         """Whether an obstacle the path being tracked was planned round has since moved by its
         planner radius: the keep-out the path bends round no longer holds it, and the detour,
         still clear of where the sphere is now, is no longer needed (kept while clear, a long
@@ -229,7 +235,7 @@ class Replanner:
                 return True
         return False
 
-    def obstacles_moved(self, obstacles: ObstacleState) -> bool:
+    def obstacles_moved(self, obstacles: Spheres) -> bool:
         """Whether any obstacle centre moved by more than `moved` since the last plan. In plain
         floats: the real-time loop asks every cycle while no plan is in flight, and numpy's
         norm of a few rows took 30-50 us of the cycle (np.linalg.norm's value bit for bit)."""
@@ -244,36 +250,37 @@ class Replanner:
                 return True
         return False
 
-    def remember(self, obstacles: ObstacleState) -> None:
+    def remember(self, obstacles: Spheres) -> None:
         """Take the obstacles' centres as those of the last plan (`obstacles_moved` compares)."""
         self._planned_at = obstacles.position.copy()
 
     # ---- planning -------------------------------------------------------------------------
     def _plan(
-        self, start: np.ndarray, obstacles: ObstacleState, half: int | None = None
+        self, start: np.ndarray, obstacles: Spheres, half: int | None = None
     ) -> Geodesic | None:
         """The geodesic from `start` with the hard keep-out, or with the soft metric alone when
         the keep-out walls the goal off; None (counted) when neither finds one. `half`: search
         that half-plane's graph first (GeodesicPlanner.plan)."""
         st, s = self.stats, self.settings
-        near = self.near_spheres(start[:3], obstacles)
-        self._shaped_by = {k: (sp.centre, sp.radius) for k, sp in near.items()}
-        spheres = leaving_ends(list(near.values()), [start[:3], self.goal[:3]],
-                               CUT_FACTOR * s.clearance)  # fmt: skip
+        index, near = self.near_spheres(start[:3], obstacles)
+        self._shaped_by = {k: (tuple(c), r) for k, c, r in zip(index, near.position.tolist(),
+                                                                near.radius.tolist(),
+                                                                strict=True)}  # fmt: skip
+        spheres = leaving_ends(near, [start[:3], self.goal[:3]], CUT_FACTOR * s.clearance)
         self.remember(obstacles)
-        for hard in (True, False) if spheres else (False,):
-            self.planner.set_obstacles(spheres, hard=hard, clearance=s.clearance)
+        for hard in (True, False) if len(spheres) else (False,):
+            self.planner.set_obstacles(spheres, s.eta, hard=hard, clearance=s.clearance)
             try:
                 geo = self.planner.plan(start, self.goal, half=half, warn=False)
             except PlanningError:
                 continue
-            st.hard += hard and bool(spheres)
-            st.soft += not hard and bool(spheres)
+            st.hard += hard and len(spheres) > 0
+            st.soft += not hard and len(spheres) > 0
             return geo
         st.failed += 1
         return None
 
-    def first_path(self, start: np.ndarray, obstacles: ObstacleState) -> PosePath:
+    def first_path(self, start: np.ndarray, obstacles: Spheres) -> PosePath:
         """The path from the start pose (raises PlanningError when there is none)."""
         t0 = time.perf_counter()
         geo = self._plan(np.asarray(start, dtype=float), obstacles)
@@ -286,7 +293,7 @@ class Replanner:
         self._record(t0)
         return path
 
-    def replan(self, s: float, s_dot: float, obstacles: ObstacleState) -> PosePath | None:
+    def replan(self, s: float, s_dot: float, obstacles: Spheres) -> PosePath | None:
         """A new path joined onto the current one ahead of the command at arc length `s` (speed
         `s_dot`), or None: no path yet, too close to the goal, no plan found, or the tracked
         path kept (clear and not stale; or stale, still clear, and the re-plan no shorter)."""
@@ -347,7 +354,7 @@ class Replanner:
         _, p = self._ahead(self.path, s)
         return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
 
-    def clear_ahead(self, s: float, obstacles: ObstacleState) -> bool:
+    def clear_ahead(self, s: float, obstacles: Spheres) -> bool:
         """Whether the path being tracked keeps out of every planner sphere, with the hard
         keep-out's clearance, from arc length `s` to its end (sampled every `spacing`; a moving
         sphere only within its horizon of `s`, `planned`). Such a
@@ -358,9 +365,10 @@ class Replanner:
         if path is None:
             return False
         arc, ahead = self._ahead(path, s)
-        for _, sp, reach in self.planned(obstacles):
-            within = arc - s <= reach
-            gap = np.linalg.norm(ahead[within] - np.asarray(sp.centre), axis=1) - sp.radius
+        _, spheres, reach = self.planned(obstacles)
+        for c, r, h in zip(spheres.position, spheres.radius.tolist(), reach, strict=True):
+            within = arc - s <= h
+            gap = np.linalg.norm(ahead[within] - c, axis=1) - r
             if float(gap.min()) < st.clearance:
                 return False
         return True

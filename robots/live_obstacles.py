@@ -34,7 +34,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from controller.interface import ObstacleState
+from geometry.spheres import Spheres
 
 FAR = 1e3  # m: where a slot that has never been seen is (beyond any influence distance)
 # m: the box (robot base frame) a perceived sphere's centre must lie in: a Franka reaches 0.86 m
@@ -112,7 +112,7 @@ class LiveObstacles:
                     self._position[k], self._velocity[k] = position, velocity
                     self._radius[k], self._stamp[k] = radius, stamp
 
-    def read(self, now: float | None = None) -> tuple[ObstacleState, np.ndarray, np.ndarray]:
+    def read(self, now: float | None = None) -> tuple[Spheres, np.ndarray, np.ndarray]:
         """(every slot's latest sphere, (slots,) bool: stale, older than max_age at `now`, the
         UNIX time (None: this machine's clock), (slots,) bool: seen at all), as ObstacleFeed.accept
         takes them. A slot never seen is far away, and not stale."""
@@ -122,7 +122,7 @@ class LiveObstacles:
                               self._stamp.copy())  # fmt: skip
         seen = np.isfinite(stamp)
         stale = seen & (now - stamp > self.max_age)
-        return ObstacleState(p, v, np.zeros_like(p), r), stale, seen
+        return Spheres(p, v, np.zeros_like(p), r), stale, seen
 
     def close(self) -> None:
         self._running = False

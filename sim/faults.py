@@ -21,7 +21,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field
 
-from controller.interface import ObstacleState
+from geometry.spheres import Spheres
 from model.config_io import StrictModel
 from sim.obstacle_motion import ObstacleTrack
 
@@ -126,7 +126,7 @@ class FaultInjector:
         return (q + self._rng.normal(0.0, n.position_sigma, q.shape),
                 dq + self._rng.normal(0.0, n.velocity_sigma, dq.shape))  # fmt: skip
 
-    def obstacle_feed(self, i: int, obs: ObstacleState) -> ObstacleState:
+    def obstacle_feed(self, i: int, obs: Spheres) -> Spheres:
         """The obstacles as perceived at step i (NaN positions where injected)."""
         bad = self._nan.get(i)
         if not bad:
@@ -134,7 +134,7 @@ class FaultInjector:
         self.nan_steps += 1
         position = obs.position.copy()
         position[bad] = np.nan
-        return ObstacleState(position, obs.velocity, obs.acceleration, obs.radius)
+        return Spheres(position, obs.velocity, obs.acceleration, obs.radius)
 
     def report(self, handled: dict[int, tuple[bool, str]]) -> dict[str, Any]:
         """summary.json's `faults`: each injected fault with whether and how it was handled

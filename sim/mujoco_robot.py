@@ -7,7 +7,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from controller.interface import ObstacleState
+from geometry.pose import Pose, pose
+from geometry.spheres import Spheres
 from sim.panda_scene import HELD_OBJECT_BITS, OBJECT_BITS, PARK_POSITION, PandaScene
 
 
@@ -45,7 +46,7 @@ class MujocoPanda:
         d.qvel[s.joint_dof_adr] = 0.0 if dq is None else dq
         mujoco.mj_forward(self.model, d)
 
-    def set_obstacles(self, obs: ObstacleState) -> None:
+    def set_obstacles(self, obs: Spheres) -> None:
         """Place the mocap spheres where the obstacles are."""
         n_slots, k = len(self._mocap_ids), len(obs)
         if k > n_slots:
@@ -85,9 +86,9 @@ class MujocoPanda:
         self.data.mocap_pos[mid] = position
         self.data.mocap_quat[mid] = quat
 
-    def object_pose(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+    def object_pose(self, k: int) -> Pose:
         mid = self.scene.object_mocap_ids[k]
-        return self.data.mocap_pos[mid].copy(), self.data.mocap_quat[mid].copy()
+        return pose(self.data.mocap_pos[mid], self.data.mocap_quat[mid])
 
     def set_object_held(self, k: int, held: bool) -> None:
         """A held object stops colliding with the robot that carries it (see panda_scene)."""
@@ -122,15 +123,15 @@ class MujocoPanda:
         """Update body, geom and site poses for the current qpos and mocap poses."""
         mujoco.mj_kinematics(self.model, self.data)
 
-    def body_pose(self, body: int) -> tuple[np.ndarray, np.ndarray]:
-        return self.data.xpos[body].copy(), self.data.xquat[body].copy()
+    def body_pose(self, body: int) -> Pose:
+        return pose(self.data.xpos[body], self.data.xquat[body])
 
-    def tcp_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """TCP position and (w,x,y,z) quaternion as MuJoCo computes them."""
+    def tcp_pose(self) -> Pose:
+        """The TCP's pose as MuJoCo computes it."""
         sid = self.scene.tcp_site_id
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, self.data.site_xmat[sid])
-        return self.data.site_xpos[sid].copy(), quat
+        return pose(self.data.site_xpos[sid], quat)
 
 
 def _as_slice(index: np.ndarray) -> slice | np.ndarray:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from controller.controller import StepInfo
-from controller.interface import ObstacleState
+from geometry.spheres import Spheres
 from sim.mujoco_robot import MujocoPanda
 
 
@@ -32,7 +32,7 @@ class MujocoWorld:
 
             self._viewer = LiveViewer(robot.model, robot.data)
 
-    def see(self, i: int, t: float, obstacles: ObstacleState) -> None:
+    def see(self, i: int, t: float, obstacles: Spheres) -> None:
         """Place the spheres where the obstacles are (resized when a feed's radii change)."""
         r = obstacles.radius
         if r is not self._radius:

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field, model_validator
 
-from controller.interface import ObstacleState
+from geometry.spheres import Spheres
 from model.config_io import StrictModel
 
 Vec3 = tuple[float, float, float]
@@ -175,7 +175,7 @@ class ScriptedObstacles:
         k = len(specs)
         self.radius = np.array([s.radius for s in specs], dtype=float).reshape(k)
 
-    def state(self, t: float) -> ObstacleState:
+    def state(self, t: float) -> Spheres:
         return self.track(np.array([float(t)])).state(0)
 
     def track(self, times: np.ndarray) -> ObstacleTrack:
@@ -197,9 +197,9 @@ class ObstacleTrack:
         self.position, self.velocity, self.acceleration = position, velocity, acceleration
         self.radius = radius
 
-    def state(self, i: int) -> ObstacleState:
+    def state(self, i: int) -> Spheres:
         """The state at step i (views into the track, not to be written; not flagged read-only
         either: the compiled kernels would be compiled again, inside the loop, for read-only
         arrays)."""
-        return ObstacleState(self.position[i], self.velocity[i], self.acceleration[i],
+        return Spheres(self.position[i], self.velocity[i], self.acceleration[i],
                              self.radius)  # fmt: skip

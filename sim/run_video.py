@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from controller.interface import ObstacleState
 from controller.robot_config import RobotConfig
+from geometry.spheres import Spheres
 
 FPS = 20
 SIZE = (400, 304)  # width, height (multiples of 8 for the encoder)
@@ -73,7 +73,7 @@ def write_video(
         for k in frames:
             robot.set_joint_state(log["q"][k])
             obs = log["obstacle_position"][k]
-            robot.set_obstacles(ObstacleState(obs, z, z.copy(), np.asarray(radii, dtype=float)))
+            robot.set_obstacles(Spheres(obs, z, z.copy(), np.asarray(radii, dtype=float)))
             renderer.update_scene(robot.data, camera)
             writer.send(np.ascontiguousarray(renderer.render()))
         writer.close()

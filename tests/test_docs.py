@@ -12,7 +12,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-FOLDERS = ("bench", "configs", "controller", "docs", "model", "planner", "sim", "tests")
+FOLDERS = ("app", "bench", "configs", "controller", "docs", "geometry", "model", "planner",
+           "replanning", "robots", "sim", "tests")
 PATH = re.compile(r"(?<![\w./-])((?:" + "|".join(FOLDERS) + r")/[\w./-]*)")
 
 

@@ -292,7 +292,6 @@ def test_a_goal_is_occupied_when_a_sphere_nears_the_arm_there_at_the_end(robot_c
     from controller.dynamics import RobotDynamics
     from controller.ik import solve_ik
     from controller.link_distances import LinkDistances
-    from controller.quaternion import matrix_to_quat
     from controller.robot_model import build_robot_model
 
     posture = np.array(robot_cfg.impedance.posture)
@@ -306,7 +305,7 @@ def test_a_goal_is_occupied_when_a_sphere_nears_the_arm_there_at_the_end(robot_c
         return 0.5 * (ld.a_world[k] + ld.b_world[k])
 
     here = elbow(posture)
-    goal = np.r_[dyn.tcp_position, matrix_to_quat(dyn.tcp_rotation)]
+    goal = dyn.tcp_pose
     # the same goal with the elbow swung aside (a seed that turns joints 1, 3 and 5)
     lo, hi = np.array(robot_cfg.position_min), np.array(robot_cfg.position_max)
     seed = posture + np.array([0.8, 0.0, -1.2, 0.0, 0.0, 0.0, 0.0])

@@ -9,11 +9,11 @@ import pytest
 from app.clocks import LockstepClock, WallClock
 from app.control_loop import ControlLoop
 from app.motion import plan_motion
-from app.obstacle_sources import ScriptedObstacles
+from app.obstacle_sources import ScriptedSource
 from app.run_log import RunLog
 from controller.controller import CartesianController
-from controller.interface import ObstacleState
 from controller.robot_model import arm_links
+from geometry.spheres import Spheres
 from sim.mujoco_robot import MujocoPanda
 from sim.mujoco_world import MujocoWorld
 from sim.panda_scene import build_scene
@@ -38,7 +38,7 @@ class FailsAt:
     def __init__(self, at: int) -> None:
         self.at = at
 
-    def see(self, i: int, t: float, obstacles: ObstacleState) -> None:
+    def see(self, i: int, t: float, obstacles: Spheres) -> None:
         if i == self.at:
             raise ValueError("the sensor gave out")
 
@@ -50,7 +50,7 @@ def make_loop(cfg, panda, clock=None, observers=(), n=N):
     sc = load_scenario("scripted_crossing_obstacle")
     dt = cfg.control_period
     scripted = sc.scripted_obstacles(0)
-    obstacles = ScriptedObstacles(scripted.track(np.arange(n) * dt), scripted.radius, dt)
+    obstacles = ScriptedSource(scripted.track(np.arange(n) * dt), scripted.radius, dt)
     motion = plan_motion(sc, cfg, panda, obstacles.first(), sc.name)
     robot = MujocoPanda(build_scene(cfg, scripted.radius.tolist()))
     robot.set_joint_state(motion.q0)
@@ -106,7 +106,7 @@ def test_a_robot_time_reads_the_nearest_scripted_step():
     from sim.obstacle_motion import ObstacleTrack
 
     z = np.zeros((n, 1, 3))
-    src = ScriptedObstacles(ObstacleTrack(track_position, z, z, np.array([0.03])),
+    src = ScriptedSource(ObstacleTrack(track_position, z, z, np.array([0.03])),
                             np.array([0.03]), dt)  # fmt: skip
     assert src.read(0, 0.0104)[0].position[0, 0] == 10.0
     assert src.read(0, 0.0106)[0].position[0, 0] == 11.0
@@ -129,7 +129,7 @@ def test_the_world_counts_a_sphere_on_a_link_as_a_contact(robot_cfg, panda):
     body = robot.scene.link_body_ids[arm_links(robot_cfg)[3]]
     centre = robot.data.xpos[body].copy()
     z = np.zeros((1, 3))
-    world.see(0, 0.0, ObstacleState(centre[None], z, z, np.array([0.03])))
+    world.see(0, 0.0, Spheres(centre[None], z, z, np.array([0.03])))
     robot.forward_kinematics()
     world.stepped(0, np.zeros(7), np.zeros(7), None)
     assert world.collisions >= 1 and world.obstacle_contact[0] and world.contact_steps == 1

@@ -230,14 +230,14 @@ def test_scene_objects_are_mocap_cylinders_whose_robot_contacts_are_detected(rob
         g = s.object_geom_ids[k]
         assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER
         np.testing.assert_allclose(m.geom_size[g, :2], [o.radius, o.height / 2])
-        pos, _ = robot.object_pose(k)
+        pos = robot.object_pose(k)[:3]
         np.testing.assert_allclose(pos, [*o.position, OBJECT_LIFT + o.height / 2])
         assert m.body_mocapid[s.object_body_ids[k]] == s.object_mocap_ids[k]
     world = np.concatenate([[s.table_geom_id], s.object_geom_ids])
     assert robot.robot_world_contacts(world) == set()  # nothing touches at rest
     # put can0 where the hand is: MuJoCo reports hand-can contacts
     robot.forward_kinematics()
-    tcp, _ = robot.tcp_pose()
+    tcp = robot.tcp_pose()[:3]
     robot.set_object_pose(0, tcp, np.array([1.0, 0, 0, 0]))
     mujoco.mj_forward(m, robot.data)
     hits = robot.robot_world_contacts(world)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from app.run_scenario import RunResult, run_scenario
-from controller.interface import ObstacleState
 from controller.obstacle_feed import ObstacleFeed
+from geometry.spheres import Spheres
 from model.config_io import ConfigError
 from sim.scenario import Scenario, load_scenario
 
@@ -140,15 +140,15 @@ def test_a_nan_in_the_obstacle_feed_is_rejected(robot_cfg):
 def test_obstacle_feed_keeps_the_last_valid_state():
     feed = ObstacleFeed()
     z = np.zeros((2, 3))
-    good = ObstacleState(np.array([[0.5, 0.0, 0.3], [0.4, 0.1, 0.2]]), z, z.copy(),
+    good = Spheres(np.array([[0.5, 0.0, 0.3], [0.4, 0.1, 0.2]]), z, z.copy(),
                          np.array([0.05, 0.03]))  # fmt: skip
     assert feed.accept(good) is good
-    bad = ObstacleState(np.array([[np.nan, 0.0, 0.3], [0.41, 0.1, 0.2]]), z, z.copy(),
+    bad = Spheres(np.array([[np.nan, 0.0, 0.3], [0.41, 0.1, 0.2]]), z, z.copy(),
                         np.array([0.05, 0.03]))  # fmt: skip
     out = feed.accept(bad)
     np.testing.assert_array_equal(out.position, [[0.5, 0.0, 0.3], [0.41, 0.1, 0.2]])
     assert feed.rejected == 1 and np.isnan(bad.position[0, 0])  # the input is not changed
-    bad_radius = ObstacleState(good.position.copy(), z, z.copy(), np.array([0.05, -1.0]))
+    bad_radius = Spheres(good.position.copy(), z, z.copy(), np.array([0.05, -1.0]))
     np.testing.assert_array_equal(feed.accept(bad_radius).radius, [0.05, 0.03])
     first = ObstacleFeed().accept(bad)  # never valid: moved out of reach
     assert np.all(first.position[0] >= 100.0) and np.isfinite(first.position).all()

@@ -8,17 +8,16 @@ import numpy as np
 import pytest
 
 from controller.controller import CartesianController
-from controller.interface import ObstacleState
 from controller.pose_path import PosePath
-from controller.quaternion import matrix_to_quat
 from controller.safety_qp import RELAXED, TABLE_WEIGHT
 from controller.slack_qp import QPSettings, SlackQP
+from geometry.spheres import Spheres
 
 
 def _controller(robot_cfg, panda, q):
     ctrl = CartesianController(robot_cfg, panda, safety_margin=0.03)
     ctrl.dyn.update(q, np.zeros(7))
-    start = np.r_[ctrl.dyn.tcp_position, matrix_to_quat(ctrl.dyn.tcp_rotation)]
+    start = ctrl.dyn.tcp_pose
     goal = start + np.r_[0.1, 0.0, -0.1, 0, 0, 0, 0]
     ctrl.set_path(PosePath.from_waypoints(np.array([start, goal]), robot_cfg.timing))
     return ctrl
@@ -28,13 +27,13 @@ def test_obstacle_inside_the_margin_falls_back_within_limits(robot_cfg, panda):
     q = np.array(robot_cfg.impedance.posture)
     dq = np.array([0.0, 0.4, 0.0, -0.4, 0.0, 0.3, 0.0])
     ctrl = _controller(robot_cfg, panda, q)
-    ctrl.step(q, dq, ObstacleState.empty())
+    ctrl.step(q, dq, Spheres.empty())
     tau_prev = ctrl.tau_prev.copy()
     # a sphere appears overlapping the hand, approaching it: no torque in the 1 Nm window
     # keeps the barrier, so the barriers give way (the joint and torque limits hard)
     tcp = ctrl.dyn.tcp_position
     v = -1.0 * np.ones((1, 3))
-    obs = ObstacleState(tcp[None] + [0.0, 0.0, 0.02], v, np.zeros((1, 3)), np.array([0.05]))
+    obs = Spheres(tcp[None] + [0.0, 0.0, 0.02], v, np.zeros((1, 3)), np.array([0.05]))
     info = ctrl.step(q, dq, obs)
     assert info.fallback and ctrl.counters.qp_fallbacks == 1
     assert ctrl.counters.fallback_reasons == {RELAXED: 1}
@@ -58,8 +57,8 @@ def test_obstacle_inside_the_margin_falls_back_within_limits(robot_cfg, panda):
 def test_nan_state_is_counted_and_never_reaches_the_robot(robot_cfg, panda):
     q = np.array(robot_cfg.impedance.posture)
     ctrl = _controller(robot_cfg, panda, q)
-    good = ctrl.step(q, np.zeros(7), ObstacleState.empty())
-    bad = ctrl.step(np.full(7, np.nan), np.zeros(7), ObstacleState.empty())
+    good = ctrl.step(q, np.zeros(7), Spheres.empty())
+    bad = ctrl.step(np.full(7, np.nan), np.zeros(7), Spheres.empty())
     assert ctrl.counters.numerical_faults == 1
     assert np.all(np.isfinite(bad.tau))
     np.testing.assert_allclose(bad.tau, good.tau)  # holds the last valid torque
@@ -70,7 +69,7 @@ def test_free_step_follows_the_impedance_torque(robot_cfg, panda):
     q = np.array(robot_cfg.impedance.posture)
     ctrl = _controller(robot_cfg, panda, q)
     for _ in range(50):
-        info = ctrl.step(q, np.zeros(7), ObstacleState.empty())
+        info = ctrl.step(q, np.zeros(7), Spheres.empty())
         assert not info.fallback
     assert ctrl.counters.qp_fallbacks == 0
 
@@ -82,7 +81,7 @@ def test_a_relaxed_episode_starts_warm_and_agrees_with_a_cold_solve(robot_cfg, p
     q = np.array(robot_cfg.impedance.posture)
     ctrl = _controller(robot_cfg, panda, q)
     tcp = ctrl.dyn.tcp_position
-    obs = ObstacleState(tcp[None] + [0.0, 0.0, 0.02], np.zeros((1, 3)), np.zeros((1, 3)),
+    obs = Spheres(tcp[None] + [0.0, 0.0, 0.02], np.zeros((1, 3)), np.zeros((1, 3)),
                         np.array([0.05]))  # fmt: skip
     qp = ctrl.qp
     main = qp.main
@@ -119,11 +118,11 @@ def test_joint_limits_and_torque_window_in_conflict_brake_within_the_window(robo
     dq = np.zeros(7)
     dq[6] = 2.55  # over the QP's 0.9 x 2.61 rad/s: its velocity bound asks for ddq_7 <= -10
     ctrl = _controller(robot_cfg, panda, q)
-    ctrl.step(q, dq, ObstacleState.empty())
+    ctrl.step(q, dq, Spheres.empty())
     ctrl.dyn.update(q, dq)
     ctrl.tau_prev = ctrl.dyn.nle + np.r_[np.zeros(6), 6.0]  # accelerating joint 7 hard
     tau_prev = ctrl.tau_prev.copy()
-    info = ctrl.step(q, dq, ObstacleState.empty())
+    info = ctrl.step(q, dq, Spheres.empty())
     assert info.fallback and not info.relaxed
     reason = next(iter(ctrl.counters.fallback_reasons))
     assert reason.startswith("PROXQP_") and ctrl.counters.braked_by_clipping == 0

@@ -19,7 +19,7 @@ PROBE = textwrap.dedent(
     from numba.core.registry import CPUDispatcher
     import controller.kernels, controller.spline_kernels
     from controller.controller import CartesianController
-    from controller.interface import ObstacleState
+    from geometry.spheres import Spheres
     from controller.pose_path import PosePath
     from controller.quaternion import matrix_to_quat
     from controller.robot_config import load_robot_config
@@ -37,12 +37,12 @@ PROBE = textwrap.dedent(
     ctrl = CartesianController(cfg, build_robot_model(cfg), safety_margin=0.03)
     q = np.array(cfg.impedance.posture)
     ctrl.dyn.update(q, np.zeros(7))
-    start = np.r_[ctrl.dyn.tcp_position, matrix_to_quat(ctrl.dyn.tcp_rotation)]
+    start = ctrl.dyn.tcp_pose
     goal = start + np.r_[0.1, 0.0, -0.1, 0, 0, 0, 0]
     ctrl.set_path(PosePath.from_waypoints(np.array([start, goal]), cfg.timing))
     before = signatures()
     tcp = ctrl.dyn.tcp_position.copy()
-    inside = ObstacleState(tcp[None] + [0.0, 0.0, 0.02], -np.ones((1, 3)), np.zeros((1, 3)),
+    inside = Spheres(tcp[None] + [0.0, 0.0, 0.02], -np.ones((1, 3)), np.zeros((1, 3)),
                            np.array([0.05]))
     steps, kinds = [], []
     def step(q, dq, obs):

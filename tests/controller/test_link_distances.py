@@ -6,13 +6,13 @@ import fcl
 import numpy as np
 
 from controller.dynamics import RobotDynamics
-from controller.interface import ObstacleState
 from controller.link_distances import LinkDistances, segment_point_distance
+from geometry.spheres import Spheres
 
 
 def _obstacles(centres, radius):
     k = len(centres)
-    return ObstacleState(
+    return Spheres(
         np.asarray(centres, float), np.zeros((k, 3)), np.zeros((k, 3)), np.full(k, radius)
     )
 

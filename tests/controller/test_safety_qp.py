@@ -15,9 +15,9 @@ from controller.constraints import (
     TorqueLimit,
 )
 from controller.dynamics import RobotDynamics
-from controller.interface import ObstacleState
 from controller.link_distances import LinkDistances
 from controller.safety_qp import SafetyQP
+from geometry.spheres import Spheres
 
 
 def _random_problem(rng, panda, cfg, dyn, distances):
@@ -31,7 +31,7 @@ def _random_problem(rng, panda, cfg, dyn, distances):
     caps = rng.integers(0, len(cfg.capsules), size=k)
     centres = distances.a_world[caps] + rng.normal(scale=0.12, size=(k, 3))
     radius = rng.uniform(0.03, 0.08, size=k)
-    obs = ObstacleState(
+    obs = Spheres(
         centres, rng.normal(scale=0.2, size=(k, 3)), rng.normal(scale=0.5, size=(k, 3)), radius
     )
     pairs = distances.compute(obs, cfg.qp.influence_distance, cfg.qp.max_distance_rows)
@@ -116,7 +116,7 @@ def _at_posture(panda, robot_cfg):
     distances.place(dyn)
     cons = [TorqueLimit(robot_cfg), JointPositionLimit(robot_cfg), JointVelocityLimit(robot_cfg)]
     qp = SafetyQP(7, 7 + robot_cfg.qp.max_distance_rows, robot_cfg.qp, cons)
-    obs = ObstacleState.empty()
+    obs = Spheres.empty()
     ctx = StepContext(dyn, dyn.nle.copy(), obs, distances.compute(obs, 0.15, 24), 0.02)
     return qp, ctx, dyn.nle + 0.3
 
@@ -146,7 +146,7 @@ def test_torque_rate_limit_binds(panda, robot_cfg, jump):
     dyn.update(np.array(robot_cfg.impedance.posture), np.zeros(7))
     cons = [TorqueLimit(robot_cfg)]
     qp = SafetyQP(7, 7, robot_cfg.qp, cons)
-    obs = ObstacleState.empty()
+    obs = Spheres.empty()
     distances = LinkDistances(panda, robot_cfg.capsules)
     distances.place(dyn)
     ctx = StepContext(dyn, dyn.nle.copy(), obs, distances.compute(obs, 0.15, 24), 0.02)
@@ -167,7 +167,7 @@ def _drive_to_the_velocity_limits(panda, cfg, push: np.ndarray, steps: int = 100
     distances = LinkDistances(panda, cfg.capsules)
     cons = [TorqueLimit(cfg), JointPositionLimit(cfg), JointVelocityLimit(cfg)]
     qp = SafetyQP(7, 7 + cfg.qp.max_distance_rows, cfg.qp, cons)
-    obs = ObstacleState.empty()
+    obs = Spheres.empty()
     q, dq = np.array(cfg.impedance.posture), np.zeros(7)
     data = panda.model.createData()
     dyn.update(q, dq)

@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 
 from controller.controller import CartesianController
-from controller.interface import ObstacleState
 from controller.pose_path import PosePath
-from controller.quaternion import matrix_to_quat
+from geometry.spheres import Spheres
 
 
 @pytest.mark.timing
@@ -18,14 +17,14 @@ def test_control_step_median_well_under_the_period(robot_cfg, panda):
     ctrl = CartesianController(robot_cfg, panda, safety_margin=0.02)
     q = np.array(robot_cfg.impedance.posture)
     ctrl.dyn.update(q, np.zeros(7))
-    start = np.r_[ctrl.dyn.tcp_position, matrix_to_quat(ctrl.dyn.tcp_rotation)]
+    start = ctrl.dyn.tcp_pose
     goal = start + np.r_[0.1, 0.1, -0.1, 0, 0, 0, 0]
     ctrl.set_path(PosePath.from_waypoints(np.array([start, goal]), robot_cfg.timing))
     tcp = ctrl.dyn.tcp_position
     # two spheres within the influence distance of the links (distance rows in the QP) but
     # beyond the margin: the nominal step. (At 0.15 m the second came within 4.8 mm of a link,
     # so every step fell back to the relaxed QP: this timed the fallback, not the step.)
-    obs = ObstacleState(
+    obs = Spheres(
         np.array([tcp + [0.0, 0.2, 0.0], tcp + [0.0, -0.2, 0.1]]),
         np.zeros((2, 3)), np.zeros((2, 3)), np.array([0.04, 0.04]),
     )  # fmt: skip

@@ -6,8 +6,8 @@ import numpy as np
 
 from controller.constraints import StepContext, TableClearance
 from controller.dynamics import RobotDynamics
-from controller.interface import ObstacleState
 from controller.link_distances import LinkDistances
+from geometry.spheres import Spheres
 
 # an arm stretched forward and down to its joint-2 limit, the wrist a few cm above the table
 # (where bench/soak.py's squeeze happened)
@@ -43,7 +43,7 @@ def test_row_rate_is_the_finite_difference_of_the_distance(panda, robot_cfg):
     dq = rng.uniform(-0.5, 0.5, 7)
     dyn, _, table = _placed(panda, robot_cfg, LOW, dq)
     table.update()
-    ctx = StepContext(dyn, dyn.nle.copy(), ObstacleState.empty(), None, 0.03)
+    ctx = StepContext(dyn, dyn.nle.copy(), Spheres.empty(), None, 0.03)
     G, lower, upper = table.rows(ctx)
     near = table.distance < robot_cfg.qp.influence_distance
     assert len(lower) == int(np.count_nonzero(near)) >= 3 and np.all(upper > 1e19)

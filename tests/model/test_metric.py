@@ -8,8 +8,8 @@ import copy
 import numpy as np
 import torch
 
+from geometry.spheres import Spheres
 from model.metric import (
-    Obstacles,
     ambient_factor,
     induced_metric,
     magnification_factor,
@@ -91,16 +91,17 @@ def test_obstacle_scales_only_the_position_part(toy_trained):
     ori = J["m"].mT @ J["m"] + J["s"].mT @ J["s"]
     x0 = J["mu_value"][0]
     eta, r = 10.0, 0.05
-    obs = Obstacles.of(x0[None], [r], [eta], dtype=torch.float64)
-    a = ambient_factor(J["mu_value"], obs)
+    obs = (Spheres.at_rest(x0[None].numpy(), r), eta)
+    a = ambient_factor(J["mu_value"], *obs)
     d2 = ((J["mu_value"] - x0) ** 2).sum(-1)
     assert torch.allclose(a, 1 + eta * torch.exp(-d2 / (2 * r**2)))
     assert abs(a[0].item() - (1 + eta)) < 1e-12
-    M_obs = induced_metric(model, z, obs)
+    M_obs = induced_metric(model, z, *obs)
     assert torch.allclose(M_obs, a[:, None, None] * pos + ori, rtol=1e-10, atol=0)
-    far = Obstacles.of(x0[None] + 100.0, [r], [eta], dtype=torch.float64)
-    assert torch.allclose(induced_metric(model, z, far), induced_metric(model, z), rtol=1e-12)
-    gain = (magnification_factor(model, z[:1], obs) - magnification_factor(model, z[:1])).item()
+    far = Spheres.at_rest(x0[None].numpy() + 100.0, r)
+    assert torch.allclose(induced_metric(model, z, far, eta), induced_metric(model, z),
+                          rtol=1e-12)  # fmt: skip
+    gain = (magnification_factor(model, z[:1], *obs) - magnification_factor(model, z[:1])).item()
     print(f"\nmagnification factor at the obstacle centre rises by {gain:.3f}")
     assert gain > 0.5  # log(1 + eta) = 2.4 if the position part dominates there
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from model.dataset import load_dataset
-from planner.ambient import Sphere, sphere_arrays
+from planner.ambient import sphere_arrays
 from planner.curve_length import segment_lengths
 from planner.curve_refine import (
     _decode_with_jacobian,
@@ -22,6 +22,7 @@ from planner.curve_refine import (
 from planner.decoded_field import decode_on_field
 from planner.geodesic import GeodesicPlanner
 from tests.planner.conftest import PRETRAINED
+from tests.planner.metric_spheres import metric
 
 
 @pytest.fixture(scope="module")
@@ -54,8 +55,7 @@ def test_gradient_matches_finite_differences_with_obstacles(grasp_graph, curve):
     decoded curve)."""
     field, m, lo, scale, P, Q = grasp_graph._field_args()
     mid = grasp_graph.interpolate(curve[[15, 28]]).mu
-    centres, sq, eta = sphere_arrays((Sphere(tuple(mid[0]), 0.05, 20.0),
-                                      Sphere(tuple(mid[1]), 0.03, 5.0)), P)  # fmt: skip
+    centres, sq, eta = sphere_arrays(*metric((mid[0], 0.05, 20.0), (mid[1], 0.03, 5.0)), P)
     sub, N, C = 3, len(curve), field.shape[1]
     S = (N - 1) * sub + 1
     F, J, w, gm = np.empty((S, C)), np.empty((S, C, 2)), np.empty((4, 4)), np.empty(P)
@@ -104,7 +104,7 @@ def test_block_solve_matches_dense_solve():
 
 def test_refinement_keeps_the_ends_lowers_the_energy_and_stays_in_the_box(grasp_graph, curve):
     field_args = grasp_graph._field_args()
-    none = sphere_arrays((), 3)
+    none = sphere_arrays(*metric(), 3)
     z, e0, e1, kept = refine_curve(*field_args, curve, 2, grasp_graph.lo, grasp_graph.hi, *none,
                                    np.empty(0), 20, 1e-6)  # fmt: skip
     assert kept > 0 and e1 < 0.9 * e0
@@ -124,11 +124,11 @@ def test_refinement_stays_out_of_a_hard_keep_out(grasp_graph, curve):
     keep-out holds them off)."""
     P = grasp_graph.vae.position_dim
     args = (*grasp_graph._field_args(), curve, 2, grasp_graph.lo, grasp_graph.hi)
-    free, _, _, _ = refine_curve(*args, *sphere_arrays((), P), np.empty(0), 20, 1e-6)
+    free, _, _, _ = refine_curve(*args, *sphere_arrays(*metric(), P), np.empty(0), 20, 1e-6)
     centre = grasp_graph.interpolate(free[20:21]).mu[0]
     dist = np.linalg.norm(grasp_graph.interpolate(_dense(curve, 2)).mu - centre, axis=1)
     reach = 0.8 * dist.min()
-    centres, sq, eta = sphere_arrays((Sphere(tuple(centre), 0.03, 0.0),), P)
+    centres, sq, eta = sphere_arrays(*metric((centre, 0.03, 0.0)), P)
     z, e0, e1, kept = refine_curve(*args, centres, sq, eta, np.array([reach**2]), 20, 1e-6)
     assert kept > 0 and e1 < e0
     assert np.linalg.norm(grasp_graph.interpolate(_dense(z, 2)).mu - centre, axis=1).min() >= reach
@@ -146,7 +146,7 @@ def test_planner_geodesic_shortened_by_the_refinement(grasp_graph, grasp_mirror)
     def length(iterations: int) -> float:
         planner = GeodesicPlanner(vae, grasp_graph, mirror=grasp_mirror,
                                   refine_iterations=iterations)  # fmt: skip
-        planner.set_obstacles([])
+        planner.set_obstacles()
         z = planner.plan(start, goal).latent
         t = np.linspace(0.0, 1.0, 5 * len(z))
         fine = np.stack([np.interp(t, np.linspace(0, 1, len(z)), z[:, k]) for k in range(2)], 1)

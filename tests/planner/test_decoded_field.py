@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.ambient import Sphere
 from planner.geodesic import NO_LONGER, RUNS, GeodesicPlanner, greedy_shortcut
 from planner.graph_search import node_to_nodes
+from tests.planner.metric_spheres import metric
 
 
 @pytest.mark.parametrize("hard", [False, True])
@@ -20,8 +20,7 @@ def test_straight_lengths_match_the_sampled_ones(pour_graph, hard):
     a = g.nodes[rng.integers(len(g.nodes), size=200)]
     b = np.clip(a + rng.normal(0.0, 5 * g.spacing, a.shape), g.lo, g.hi)
     centres = g.decoded.mu[rng.integers(len(g.nodes), size=3)]
-    spheres = [Sphere(tuple(c), 0.04, 20.0) for c in centres]
-    g.set_obstacles(spheres, hard=hard, clearance=0.01)
+    g.set_obstacles(*metric(*[(c, 0.04, 20.0) for c in centres]), hard=hard, clearance=0.01)
     try:
         fast = g.straight_lengths(a, b)
         slow = planner._sampled_lengths(a, b)  # all in the box: decoded on the field
@@ -33,7 +32,7 @@ def test_straight_lengths_match_the_sampled_ones(pour_graph, hard):
         np.testing.assert_allclose(fast[finite], slow[finite], rtol=1e-8)
         assert np.all(fast[finite] > 0)
     finally:
-        g.set_obstacles([])
+        g.set_obstacles()
 
 
 @pytest.mark.parametrize("hard", [False, True])
@@ -42,7 +41,7 @@ def test_compiled_shortcut_walks_as_the_python_one(pour_graph, hard):
     same points with the same lengths as the Python one on the same straight lengths."""
     g = pour_graph
     rng = np.random.default_rng(6)
-    g.set_obstacles([Sphere(tuple(g.decoded.mu[5050]), 0.05, 20.0)], hard=hard, clearance=0.01)
+    g.set_obstacles(*metric((g.decoded.mu[5050], 0.05, 20.0)), hard=hard, clearance=0.01)
     try:
         walks = 0
         for _ in range(10):
@@ -62,4 +61,4 @@ def test_compiled_shortcut_walks_as_the_python_one(pour_graph, hard):
             walks += 1
         assert walks >= 5
     finally:
-        g.set_obstacles([])
+        g.set_obstacles()

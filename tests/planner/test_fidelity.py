@@ -21,7 +21,7 @@ def fidelity(name: str, graph: LatentGraph, mirror: LatentGraph) -> np.ndarray:
     the geodesic and of the straight latent line, total rotation of the geodesic and the demo."""
     vae = graph.vae
     planner = GeodesicPlanner(vae, graph, samples=200, mirror=mirror)
-    planner.set_obstacles([])
+    planner.set_obstacles()
     ds = load_dataset(PRETRAINED / f"{name}.npz")
     rows = []
     for r in ds.demo_slices():

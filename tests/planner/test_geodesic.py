@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from model.dataset import load_dataset
-from planner.ambient import Sphere
 from planner.curve_length import segment_lengths
 from planner.geodesic import NO_LONGER, GeodesicPlanner, PlanningError
 from tests.planner.conftest import PRETRAINED
+from tests.planner.metric_spheres import metric
 
 
 @pytest.fixture(scope="module")
@@ -68,11 +68,11 @@ def test_an_obstacle_lengthens_the_geodesic_and_removal_restores_it(planner, dem
     start, goal = demos[5][0], demos[5][-1]
     free = planner.plan(start, goal)
     centre = tuple(free.position[len(free.position) // 2])
-    planner.set_obstacles([Sphere(centre, 0.05, 50.0)])
+    planner.set_obstacles(*metric((centre, 0.05, 50.0)))
     try:
         bent = planner.plan(start, goal)
     finally:
-        planner.set_obstacles([])
+        planner.set_obstacles()
     d_free = np.linalg.norm(free.position - np.asarray(centre), axis=1).min()
     d_bent = np.linalg.norm(bent.position - np.asarray(centre), axis=1).min()
     print(f"\nclosest approach to the obstacle centre: free {1e3 * d_free:.0f} mm, "
@@ -121,7 +121,7 @@ def test_shortcut_keeps_only_decoded_segments_no_longer_than_the_path(planner, d
     segment whose (run-time) decoded length is what it reports and no longer than the path
     through the points it skips."""
     start, goal = demos[2][0], demos[2][-1]
-    planner.set_obstacles([Sphere(tuple(0.5 * (start[:3] + goal[:3])), 0.05, 20.0)])
+    planner.set_obstacles(*metric((0.5 * (start[:3] + goal[:3]), 0.05, 20.0)))
     try:
         codes = planner._codes([start, goal])
         legs, *_ = planner._search_legs([(start, "start"), (goal, "goal")], codes, np.inf)
@@ -129,7 +129,7 @@ def test_shortcut_keeps_only_decoded_segments_no_longer_than_the_path(planner, d
         g = planner._g
         kept, seg = planner._shortcut(z0, path, z1)
         points = np.vstack([z0, g.nodes[path], z1])
-        step = segment_lengths(planner._decode(points), g.spheres)
+        step = segment_lengths(planner._decode(points), g.spheres, g.eta)
         at = [int(np.flatnonzero(np.all(points == p, axis=1))[0]) for p in kept]
         assert at[0] == 0 and at[-1] == len(points) - 1 and np.all(np.diff(at) > 0)
         for (i, j), length in zip(itertools.pairwise(at), seg, strict=True):
@@ -141,4 +141,4 @@ def test_shortcut_keeps_only_decoded_segments_no_longer_than_the_path(planner, d
                 assert length <= NO_LONGER * step[i:j].sum() * (1 + 1e-12)
         assert len(kept) < len(points)  # the zig-zag went
     finally:
-        planner.set_obstacles([])
+        planner.set_obstacles()

@@ -20,7 +20,7 @@ from tests.planner.conftest import PRETRAINED
 def test_graph_length_close_to_spline_energy(grasp_graph, grasp_mirror):
     vae = grasp_graph.vae
     planner = GeodesicPlanner(vae, grasp_graph, samples=200, mirror=grasp_mirror)
-    planner.set_obstacles([])
+    planner.set_obstacles()
     ds = load_dataset(PRETRAINED / "grasp.npz")
     pairs = np.random.default_rng(0).choice(len(ds.position), size=(10, 2), replace=False)
     ratios = []

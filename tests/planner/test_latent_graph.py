@@ -13,9 +13,10 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from model.metric import induced_metric
-from planner.ambient import Sphere, ambient_factor
+from planner.ambient import ambient_factor
 from planner.graph_search import node_to_nodes
 from planner.latent_graph import CUT_FACTOR, LatentGraph
+from tests.planner.metric_spheres import metric
 
 
 def _csr(g: LatentGraph) -> sp.csr_matrix:
@@ -44,7 +45,7 @@ def _torch_chords(model, za: np.ndarray, zb: np.ndarray, spheres=()) -> np.ndarr
         mid = model.decode(torch.as_tensor(0.5 * (za + zb), dtype=torch.float64))[0].numpy()
     pos = ((mu_b - mu_a) ** 2).sum(-1) + ((sig_b - sig_a) ** 2).sum(-1)
     ori = ((m_b - m_a) ** 2).sum(-1) + (torch.rsqrt(k_b) - torch.rsqrt(k_a)) ** 2
-    a = ambient_factor(mid, spheres) if spheres else 1.0
+    a = ambient_factor(mid, *metric(*spheres)) if spheres else 1.0
     return np.sqrt(a * pos.numpy() + ori.numpy())
 
 
@@ -63,7 +64,7 @@ def test_edge_weights_are_metric_lengths(pour_graph, pour_model):
     model = pour_model.double()
     try:
         chords = _torch_chords(model, g.nodes[a], g.nodes[b])
-        sphere = Sphere(tuple(g.midpoints[e[0]]), 0.05, 20.0)
+        sphere = (g.midpoints[e[0]], 0.05, 20.0)
         chords_o = _torch_chords(model, g.nodes[a], g.nodes[b], [sphere])
         dz = (
             1e-4
@@ -76,9 +77,9 @@ def test_edge_weights_are_metric_lengths(pour_graph, pour_model):
     finally:
         pour_model.float()
     np.testing.assert_allclose(g.base_weights[e], chords, rtol=1e-6)
-    g.set_obstacles([sphere])
+    g.set_obstacles(*metric(sphere))
     np.testing.assert_allclose(g.weights[g.slots[e, 0]], chords_o, rtol=1e-6)
-    g.set_obstacles([])
+    g.set_obstacles()
     w_metric = np.sqrt(np.einsum("bi,bij,bj->b", dz, M, dz))
     rel = np.abs(short - w_metric) / w_metric
     print(f"\nshort steps: embedding distance vs metric length, median {np.median(rel):.1e}, "
@@ -91,8 +92,8 @@ def test_search_finds_dijkstras_length(pour_graph, obstacles):
     """Also with obstacles: the landmarks' bound comes from the obstacle-free weights."""
     g = pour_graph
     rng = np.random.default_rng(1)
-    g.set_obstacles([Sphere(tuple(g.midpoints[k]), 0.05, 20.0)
-                     for k in rng.choice(len(g.edges), obstacles)])  # fmt: skip
+    g.set_obstacles(*metric(*[(g.midpoints[k], 0.05, 20.0)
+                              for k in rng.choice(len(g.edges), obstacles)]))  # fmt: skip
     A = _csr(g)
     try:
         for _ in range(10):
@@ -104,7 +105,7 @@ def test_search_finds_dijkstras_length(pour_graph, obstacles):
             steps = [A[u, v] for u, v in itertools.pairwise(path)]
             assert all(w > 0 for w in steps) and np.isclose(sum(steps), length, rtol=1e-12)
     finally:
-        g.set_obstacles([])
+        g.set_obstacles()
 
 
 def test_interpolation_is_exact_on_the_grid_and_close_between(pour_graph):
@@ -142,21 +143,21 @@ def test_obstacles_reweight_only_nearby_edges_and_removal_restores(pour_graph):
     g = pour_graph
     before = g.weights.copy()
     rng = np.random.default_rng(2)
-    spheres = [Sphere(tuple(g.midpoints[k]), 0.05, 30.0) for k in rng.choice(len(g.edges), 4)]
+    spheres = [(g.midpoints[k], 0.05, 30.0) for k in rng.choice(len(g.edges), 4)]
     for count in (1, 2, 4):
-        g.set_obstacles(spheres[:count])
+        g.set_obstacles(*metric(*spheres[:count]))
         # every edge has exactly the weight of a full recomputation (to the influence cut-off)
-        a = ambient_factor(g.midpoints, spheres[:count])
+        a = ambient_factor(g.midpoints, *metric(*spheres[:count]))
         full = np.sqrt(a * g.pos_part + g.ori_part)
         w = g.weights[g.slots[:, 0]]
         assert np.array_equal(g.weights[g.slots[:, 0]], g.weights[g.slots[:, 1]])
         assert np.allclose(w, full, rtol=1e-8, atol=0)
         assert np.all(w >= g.base_weights)
-    moved = [Sphere(tuple(np.asarray(sp.centre) + 0.02), sp.radius, sp.eta) for sp in spheres]
-    g.set_obstacles(moved)
-    a = ambient_factor(g.midpoints, moved)
+    moved = [(np.asarray(c) + 0.02, r, e) for c, r, e in spheres]
+    g.set_obstacles(*metric(*moved))
+    a = ambient_factor(g.midpoints, *metric(*moved))
     assert np.allclose(g.weights[g.slots[:, 0]], np.sqrt(a * g.pos_part + g.ori_part), rtol=1e-8)
-    g.set_obstacles([])
+    g.set_obstacles()
     assert np.array_equal(g.weights, before)  # bit for bit
 
 
@@ -168,17 +169,17 @@ def test_hard_mode_cuts_the_nodes_inside(pour_graph, clearance, count):
     g = pour_graph
     k = g.nearest_node(g.vae.centres[0])
     spheres = [
-        Sphere(tuple(g.decoded.mu[k]), 0.03, 10.0),
-        Sphere(tuple(g.decoded.mu[g.nearest_node(g.vae.centres[-1])]), 0.05, 10.0),
+        (g.decoded.mu[k], 0.03, 10.0),
+        (g.decoded.mu[g.nearest_node(g.vae.centres[-1])], 0.05, 10.0),
     ]
     spheres = spheres[:count]
-    g.set_obstacles(spheres, hard=True, clearance=clearance)
+    g.set_obstacles(*metric(*spheres), hard=True, clearance=clearance)
     inside = np.zeros(len(g.nodes), dtype=bool)
     mid_inside = np.zeros(len(g.edges), dtype=bool)
-    for sphere in spheres:
-        reach = sphere.radius + CUT_FACTOR * clearance
-        inside |= np.linalg.norm(g.decoded.mu - np.asarray(sphere.centre), axis=1) <= reach
-        mid_inside |= np.linalg.norm(g.midpoints - np.asarray(sphere.centre), axis=1) <= reach
+    for centre, radius, _ in spheres:
+        reach = radius + CUT_FACTOR * clearance
+        inside |= np.linalg.norm(g.decoded.mu - centre, axis=1) <= reach
+        mid_inside |= np.linalg.norm(g.midpoints - centre, axis=1) <= reach
     touching = np.isin(g.edges, np.flatnonzero(inside)).any(axis=1) | mid_inside
     assert g.violates_keep_out(g.decoded.mu[k][None])  # the centre is kept out of
     assert inside[k] and np.all(np.isinf(g.weights[g.slots[touching]]))
@@ -186,10 +187,10 @@ def test_hard_mode_cuts_the_nodes_inside(pour_graph, clearance, count):
     other = int(np.flatnonzero(~inside)[0])
     path, _ = node_to_nodes(g, other, [k])
     assert len(path) == 0  # the node inside cannot be reached
-    g.set_obstacles(spheres)  # the same spheres soft: nothing cut, the metric's weights
-    a = ambient_factor(g.midpoints, spheres)
+    g.set_obstacles(*metric(*spheres))  # the same spheres soft: nothing cut, the metric's
+    a = ambient_factor(g.midpoints, *metric(*spheres))
     assert np.allclose(g.weights[g.slots[:, 0]], np.sqrt(a * g.pos_part + g.ori_part), rtol=1e-8)
-    g.set_obstacles([])
+    g.set_obstacles()
     assert np.all(np.isfinite(g.weights))
 
 
@@ -198,22 +199,22 @@ def test_soft_after_hard_restores_the_metric_weights_bit_for_bit(pour_graph):
     weights without a re-weighting: the weights of a fresh soft call, bit for bit."""
     g = pour_graph
     k = g.nearest_node(g.vae.centres[0])
-    spheres = [Sphere(tuple(g.decoded.mu[k]), 0.04, 20.0)]
-    g.set_obstacles(spheres)
+    spheres = metric((g.decoded.mu[k], 0.04, 20.0))
+    g.set_obstacles(*spheres)
     soft = g.weights.copy()
-    g.set_obstacles([])
-    g.set_obstacles(spheres, hard=True, clearance=0.01)
+    g.set_obstacles()
+    g.set_obstacles(*spheres, hard=True, clearance=0.01)
     assert np.isinf(g.weights).any()
-    assert g.set_obstacles(spheres) < len(g.edges) // 10  # only the cut edges written
+    assert g.set_obstacles(*spheres) < len(g.edges) // 10  # only the cut edges written
     assert np.array_equal(g.weights, soft) and g.keep_out is None
-    moved = [Sphere(tuple(np.asarray(spheres[0].centre) + 0.01), 0.04, 20.0)]
-    g.set_obstacles(moved, hard=True, clearance=0.01)  # other spheres: a full re-weighting
-    g.set_obstacles(moved)
+    moved = metric((g.decoded.mu[k] + 0.01, 0.04, 20.0))
+    g.set_obstacles(*moved, hard=True, clearance=0.01)  # other spheres: a full re-weighting
+    g.set_obstacles(*moved)
     fresh = g.weights.copy()
-    g.set_obstacles([])
-    g.set_obstacles(moved)
+    g.set_obstacles()
+    g.set_obstacles(*moved)
     assert np.array_equal(g.weights, fresh)
-    g.set_obstacles([])
+    g.set_obstacles()
 
 
 def test_connects_is_scipys_connected_components(pour_graph):
@@ -223,7 +224,7 @@ def test_connects_is_scipys_connected_components(pour_graph):
     g = pour_graph
     assert g.connects(np.array([0]), np.array([len(g.nodes) - 1]))  # no cut: connected
     centre = np.median(g.decoded.mu, axis=0)
-    g.set_obstacles([Sphere(tuple(centre), 0.12, 20.0)], hard=True, clearance=0.01)
+    g.set_obstacles(*metric((centre, 0.12, 20.0)), hard=True, clearance=0.01)
     finite = np.isfinite(g.weights)
     rows = np.repeat(np.arange(len(g.nodes)), np.diff(g.indptr))
     adj = csr_matrix((np.ones(finite.sum()), (rows[finite], g.indices[finite])),
@@ -241,4 +242,4 @@ def test_connects_is_scipys_connected_components(pour_graph):
         answers.append(expected)
     assert any(answers) and not all(answers)
     assert not g.connects(np.zeros(0, dtype=np.int64), np.arange(9))
-    g.set_obstacles([])
+    g.set_obstacles()

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from bench.planner import networkx_graph, networkx_shortest
-from planner.ambient import Sphere
+from geometry.spheres import Spheres
 from planner.graph_search import node_to_nodes
 
 
@@ -16,13 +16,13 @@ def test_same_lengths_as_networkx(pour_graph):
     base = networkx_graph(g)
     rng = np.random.default_rng(3)
     for k in (0, 1, 2, 4):
-        spheres = [Sphere(tuple(g.midpoints[e]), 0.05, 20.0) for e in rng.choice(len(g.edges), k)]
-        g.set_obstacles(spheres)
+        spheres = Spheres.at_rest(g.midpoints[rng.choice(len(g.edges), k)], 0.05)
+        g.set_obstacles(spheres, 20.0)
         try:
             s, t = (int(v) for v in rng.choice(len(g.nodes), 2, replace=False))
             path, length = node_to_nodes(g, s, [t])
-            nx_path, nx_length = networkx_shortest(base, g, spheres, s, t)
+            nx_path, nx_length = networkx_shortest(base, g, spheres, 20.0, s, t)
         finally:
-            g.set_obstacles([])
+            g.set_obstacles()
         assert np.isclose(length, nx_length, rtol=1e-9), (k, length, nx_length)
         assert path[0] == nx_path[0] and path[-1] == nx_path[-1]

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from model.dataset import load_dataset
-from planner.ambient import Sphere
 from planner.curve_length import segment_lengths
 from planner.geodesic import GeodesicPlanner, PlanningError
 from tests.planner.conftest import PRETRAINED
+from tests.planner.metric_spheres import metric
 
 RADIUS, ETA, CLEARANCE = 0.05, 20.0, 0.01
 REQUIRED = RADIUS + 0.01  # the acceptance bound: r + 1 cm from each centre
@@ -33,28 +33,28 @@ def setup(grasp_graph, grasp_mirror):
     for rows in ds.demo_slices():
         x, q = ds.position[rows], ds.orientation[rows]
         start, goal = np.r_[x[0], q[0]], np.r_[x[-1], q[-1]]
-        planner.set_obstacles([])
+        planner.set_obstacles()
         free = planner.plan(start, goal)
         cases.append((x, start, goal, free))
     return planner, cases
 
 
-def spheres_on_demo(x: np.ndarray, free, n: int) -> list[Sphere]:
+def spheres_on_demo(x: np.ndarray, free, n: int) -> list[tuple]:
     """n spheres on the demo's path: the demo points nearest to the obstacle-free geodesic at
-    evenly spaced fractions of its arc length."""
+    evenly spaced fractions of its arc length, as (centre, radius, eta)."""
     arc = free.arc_length / free.arc_length[-1]
     fractions = [0.5] if n == 1 else np.linspace(0, 1, n + 2)[1:-1]
     centres = [x[np.argmin(np.linalg.norm(x - free.position[np.searchsorted(arc, f)], axis=1))]
                for f in fractions]  # fmt: skip
-    return [Sphere(tuple(c), RADIUS, ETA) for c in centres]
+    return [(c, RADIUS, ETA) for c in centres]
 
 
-def walled_off(planner: GeodesicPlanner, spheres: list[Sphere], start, goal) -> bool:
+def walled_off(planner: GeodesicPlanner, spheres: list[tuple], start, goal) -> bool:
     """Whether the spheres cut the learned manifold's decoded surface through: even with the
     graph cut exactly at r (only the nodes that decode inside a sphere removed), no path is
     left, so no geodesic can keep r + 1 cm, nor even stay outside the spheres, and the planner
     is right to refuse."""
-    planner.set_obstacles(spheres, hard=True, clearance=0.0)
+    planner.set_obstacles(*metric(*spheres), hard=True, clearance=0.0)
     try:
         planner.plan(start, goal)
     except PlanningError:
@@ -69,9 +69,9 @@ def test_spheres_on_the_path_are_kept_clear(setup, n):
     clear, unreachable = [], 0
     for x, start, goal, free in cases:
         spheres = spheres_on_demo(x, free, n)
-        through = min(polyline_distance(free.position, np.array(s.centre)) for s in spheres)
+        through = min(polyline_distance(free.position, c) for c, _, _ in spheres)
         assert through < RADIUS  # the obstacle-free geodesic passes through an obstacle
-        planner.set_obstacles(spheres, hard=True, clearance=CLEARANCE)
+        planner.set_obstacles(*metric(*spheres), hard=True, clearance=CLEARANCE)
         try:
             geo = planner.plan(start, goal)
         except PlanningError as exc:  # the spheres wall off the learned manifold: no path
@@ -80,9 +80,9 @@ def test_spheres_on_the_path_are_kept_clear(setup, n):
             unreachable += 1
             continue
         assert not geo.warnings
-        clear.append(min(polyline_distance(geo.position, np.array(s.centre)) for s in spheres))
+        clear.append(min(polyline_distance(geo.position, c) for c, _, _ in spheres))
         assert geo.length > free.length
-    planner.set_obstacles([])
+    planner.set_obstacles()
     for g, base in zip(planner.graphs, bases, strict=True):  # removal restores them bit for bit
         assert np.array_equal(g.weights, base)
     print(f"\n{n} sphere(s) r {RADIUS} m on each of {len(cases)} grasp demos: "
@@ -103,12 +103,12 @@ def test_soft_metric_alone_makes_the_obstacle_expensive(setup):
     clear, ratio = [], []
     for x, start, goal, free in cases:
         (sphere,) = spheres_on_demo(x, free, 1)
-        planner.set_obstacles([sphere])
+        planner.set_obstacles(*metric(sphere))
         geo = planner.plan(start, goal)
-        free_cost = segment_lengths(planner.vae.decode(free.latent), [sphere]).sum()
+        free_cost = segment_lengths(planner.vae.decode(free.latent), *metric(sphere)).sum()
         ratio.append(geo.length / free_cost)
-        clear.append(polyline_distance(geo.position, np.array(sphere.centre)))
-    planner.set_obstacles([])
+        clear.append(polyline_distance(geo.position, sphere[0]))
+    planner.set_obstacles()
     print(
         f"\nsoft metric only (eta {ETA}): clearance {np.round(1e3 * np.array(clear), 1)} mm, "
         f"{sum(d >= REQUIRED for d in clear)} of {len(clear)} >= {1e3 * REQUIRED:.0f} mm"

@@ -24,7 +24,7 @@ GRASP_HEIGHT = 0.10
 @pytest.fixture(scope="module")
 def pour(pour_graph, pour_mirror):
     planner = GeodesicPlanner(pour_graph.vae, pour_graph, samples=200, mirror=pour_mirror)
-    planner.set_obstacles([])
+    planner.set_obstacles()
     return planner, load_dataset(PRETRAINED / "pour.npz")
 
 

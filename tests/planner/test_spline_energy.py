@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 
 from model.checkpoint import load_checkpoint
-from planner.ambient import Sphere
 from planner.curve_length import segment_lengths
 from planner.numpy_vae import NumpyVAE
 from planner.spline_energy import spline_energy_geodesic
 from tests.planner.conftest import PRETRAINED
+from tests.planner.metric_spheres import metric
 
 
 def test_spline_energy_shortens_a_detour_and_keeps_the_ends():
@@ -26,8 +26,8 @@ def test_spline_energy_shortens_a_detour_and_keeps_the_ends():
     assert L <= L0 * 1.001
     assert np.isclose(L, segment_lengths(vae.decode(z)).sum())
     centre = tuple(vae.decode(z[len(z) // 2][None]).mu[0])
-    sphere = [Sphere(centre, 0.05, 50.0)]
-    z_o, L_o = spline_energy_geodesic(vae, z, sphere, max_iter=100)
+    sphere = metric((centre, 0.05, 50.0))
+    z_o, L_o = spline_energy_geodesic(vae, z, *sphere, max_iter=100)
     dist = lambda c: np.linalg.norm(vae.decode(c).mu - np.asarray(centre), axis=1).min()  # noqa: E731
-    assert L_o < segment_lengths(vae.decode(z), sphere).sum()  # shorter under the obstacle metric
+    assert L_o < segment_lengths(vae.decode(z), *sphere).sum()  # shorter under the obstacle metric
     assert dist(z) < 1e-6 and dist(z_o) > 1e-3  # pushed off the obstacle centre

@@ -13,8 +13,8 @@ import pytest
 
 import replanning.planner_process as planner_process
 from controller.controller import CartesianController
-from controller.interface import ObstacleState
 from controller.quaternion import quat_angle
+from geometry.spheres import Spheres
 from replanning.planner_process import PlannerProcess
 from replanning.replan_loop import AsyncReplans
 from replanning.replanner import Replanner, ReplanSettings
@@ -42,14 +42,14 @@ def test_answers_are_the_in_process_replans(grasp, monkeypatch, block_bytes):  #
     planner, start, goal, limits = grasp
     monkeypatch.setattr(planner_process, "ANSWER_BYTES", block_bytes)  # 1000: via the pipe
     here = Replanner(planner, goal, limits, EVERY)
-    first = here.first_path(start, ObstacleState.empty())
+    first = here.first_path(start, Spheres.empty())
     there = Replanner(planner, goal, limits, EVERY)
     there.path, there.geodesic = first, here.geodesic
     proc = PlannerProcess(there)
     try:
         # two spheres, one on the path, with velocities: the request carries them all
         mid = first.evaluate(0.5 * first.length)[0]
-        obs = ObstacleState(np.array([[0.5, 0.0, 0.3], mid]), np.array([[0.0] * 3, [0.5, 0, 0]]),
+        obs = Spheres(np.array([[0.5, 0.0, 0.3], mid]), np.array([[0.0] * 3, [0.5, 0, 0]]),
                             np.zeros((2, 3)), np.array([0.04, 0.04]))  # fmt: skip
         for s in (0.05, 0.12):
             proc.request(s, 0.1, obs)
@@ -74,7 +74,7 @@ def test_answers_are_the_in_process_replans(grasp, monkeypatch, block_bytes):  #
 def test_async_replans_read_then_switch_from_the_command(grasp, robot_cfg, panda):  # noqa: F811
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits, EVERY)
-    first = rp.first_path(start, ObstacleState.empty())
+    first = rp.first_path(start, Spheres.empty())
     ctrl = CartesianController(robot_cfg, panda, 0.03)
     ctrl.set_path(first)
     for _ in range(200):
@@ -109,7 +109,7 @@ def test_the_next_request_goes_out_before_the_answer_is_read(grasp):  # noqa: F8
     both still unread, a third request is refused: its answer would go into answer 1's block."""
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits, EVERY)
-    rp.first_path(start, ObstacleState.empty())
+    rp.first_path(start, Spheres.empty())
     proc = PlannerProcess(rp)
     try:
         obs = obstacle([0.5, 0.0, 0.3])

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from app.model_cli import PRETRAINED_DIR
-from controller.interface import ObstacleState
 from controller.quaternion import quat_angle, quat_conjugate, quat_multiply, quat_to_rotvec
 from controller.robot_config import load_robot_config
+from geometry.spheres import Spheres
 from model.checkpoint import load_checkpoint
 from model.dataset import load_dataset
 from planner.geodesic import GeodesicPlanner
@@ -32,9 +32,9 @@ def grasp():
     return planner, start, goal, load_robot_config().timing
 
 
-def obstacle(centre, radius=0.04) -> ObstacleState:
+def obstacle(centre, radius=0.04) -> Spheres:
     z = np.zeros((1, 3))
-    return ObstacleState(np.array([centre], dtype=float), z, z.copy(), np.array([radius]))
+    return Spheres(np.array([centre], dtype=float), z, z.copy(), np.array([radius]))
 
 
 def pose(path, s):
@@ -64,7 +64,7 @@ def test_rotation_between_is_the_numpy_composition_to_the_last_bit():
 def test_first_path_starts_and_ends_at_the_poses(grasp):
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits)
-    path = rp.first_path(start, ObstacleState.empty())
+    path = rp.first_path(start, Spheres.empty())
     for s, want in ((0.0, start), (path.length, goal)):
         got = pose(path, s)
         assert np.linalg.norm(got[:3] - want[:3]) < 1e-6
@@ -78,7 +78,7 @@ def test_first_path_starts_and_ends_at_the_poses(grasp):
 def test_replan_joins_without_a_jump_and_bends_around_the_obstacle(grasp):
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits, ReplanSettings(inflate=0.05))
-    old = rp.first_path(start, ObstacleState.empty())
+    old = rp.first_path(start, Spheres.empty())
     s_now = 0.25 * old.length
     here = pose(old, s_now)
     # an obstacle just beside the old path, well ahead of the command
@@ -115,7 +115,7 @@ def test_a_path_clear_of_every_sphere_is_kept_and_one_a_sphere_blocks_is_replann
     planner, start, goal, limits = grasp
     st = ReplanSettings()
     rp = Replanner(planner, goal, limits, st)
-    old = rp.first_path(start, ObstacleState.empty())
+    old = rp.first_path(start, Spheres.empty())
     s_now = 0.2 * old.length
     ahead = pose(old, 0.6 * old.length)[:3]
     assert rp.replan(s_now, 0.1, obstacle(ahead + [0.0, 0.0, 0.4])) is None
@@ -126,7 +126,7 @@ def test_a_path_clear_of_every_sphere_is_kept_and_one_a_sphere_blocks_is_replann
     assert new is not None and rp.path is new and rp.stats.kept == 1
 
 
-def moving(centre, velocity, radius=0.04) -> ObstacleState:
+def moving(centre, velocity, radius=0.04) -> Spheres:
     obs = obstacle(centre, radius)
     obs.velocity[0] = velocity
     return obs
@@ -140,7 +140,7 @@ def test_a_moving_sphere_far_ahead_is_planned_round_only_within_its_horizon(gras
     planner, start, goal, limits = grasp
     st = ReplanSettings()
     rp = Replanner(planner, goal, limits, st)
-    old = rp.first_path(start, ObstacleState.empty())
+    old = rp.first_path(start, Spheres.empty())
     s_now = 0.05 * old.length
     here, ahead = pose(old, s_now)[:3], pose(old, 0.8 * old.length)[:3]
     radius = 0.04 + st.inflate
@@ -149,15 +149,15 @@ def test_a_moving_sphere_far_ahead_is_planned_round_only_within_its_horizon(gras
     top = limits.max_linear_velocity
     fast = moving(ahead, [0.0, 4.0 * radius * top / gap, 0.0])  # horizon: a quarter of the gap
     slow = moving(ahead, [0.0, 0.25 * radius * top / gap, 0.0])  # four times the gap
-    [(_, _, reach)] = rp.planned(fast)
+    _, _, [reach] = rp.planned(fast)
     assert reach == pytest.approx(0.25 * gap)
-    assert rp.near_spheres(here, fast) == {} and len(rp.near_spheres(here, slow)) == 1
+    assert rp.near_spheres(here, fast)[0] == [] and rp.near_spheres(here, slow)[0] == [0]
     assert rp.replan(s_now, 0.1, fast) is None and rp.path is old and rp.stats.kept == 1
     assert not rp.clear_ahead(s_now, slow)
     assert rp.replan(s_now, 0.1, slow) is not None and rp.path is not old
     always = Replanner(planner, goal, limits, ReplanSettings(horizon=False))
-    always.first_path(start, ObstacleState.empty())
-    assert not always.clear_ahead(s_now, fast) and len(always.near_spheres(here, fast)) == 1
+    always.first_path(start, Spheres.empty())
+    assert not always.clear_ahead(s_now, fast) and always.near_spheres(here, fast)[0] == [0]
 
 
 def test_a_detour_is_replanned_once_its_sphere_has_moved_off(grasp):
@@ -165,7 +165,7 @@ def test_a_detour_is_replanned_once_its_sphere_has_moved_off(grasp):
     planned round, and re-planned (not kept, though still clear) once it has moved by its planner
     radius: the way no longer needs the bend. With `horizon` off the detour is kept."""
     planner, start, goal, limits = grasp
-    free = Replanner(planner, goal, limits).first_path(start, ObstacleState.empty())
+    free = Replanner(planner, goal, limits).first_path(start, Spheres.empty())
     centre = pose(free, 0.3 * free.length)[:3]
     away = centre + [0.0, 0.0, 0.5]  # far above the way: it blocks nothing there
     for horizon in (True, False):
@@ -195,9 +195,9 @@ def test_a_stale_detour_is_kept_when_the_replan_finds_no_shorter_way(grasp):
     radius, clearance = 0.04 + rp.settings.inflate, rp.settings.clearance
     far = np.asarray(start[:3]) + [0.0, 0.0, 0.45]  # above the start: near, but in no way
 
-    def state(centres, velocities) -> ObstacleState:
+    def state(centres, velocities) -> Spheres:
         z = np.zeros((len(centres), 3))
-        return ObstacleState(np.array(centres, dtype=float), np.array(velocities, dtype=float),
+        return Spheres(np.array(centres, dtype=float), np.array(velocities, dtype=float),
                              z, np.full(len(centres), 0.04))  # fmt: skip
 
     path = rp.first_path(start, state([far], [[0.0, 0.0, 0.01]]))
@@ -232,13 +232,13 @@ def test_obstacles_moved_is_numpys_norm_against_the_threshold(grasp):
     rng = np.random.default_rng(0)
     for trial in range(2000):
         k = 1 + trial % 4
-        last = ObstacleState(rng.uniform(-1, 1, (k, 3)), np.zeros((k, 3)), np.zeros((k, 3)),
+        last = Spheres(rng.uniform(-1, 1, (k, 3)), np.zeros((k, 3)), np.zeros((k, 3)),
                              np.full(k, 0.04))  # fmt: skip
         rp.remember(last)
         u = rng.normal(size=(k, 3))
         u /= np.linalg.norm(u, axis=1, keepdims=True)
         step = moved * (1.0 + rng.choice([-1e-15, 0.0, 1e-15, -0.5, 0.5], size=(k, 1)))
-        now = ObstacleState(last.position + step * u, last.velocity, last.acceleration,
+        now = Spheres(last.position + step * u, last.velocity, last.acceleration,
                             last.radius)  # fmt: skip
         expected = bool(np.any(np.linalg.norm(now.position - last.position, axis=1) > moved))
         assert rp.obstacles_moved(now) == expected, trial
@@ -250,24 +250,24 @@ def test_a_keep_out_holding_the_start_is_shrunk_and_the_path_still_goes_round(gr
     from there used to be walled off, and the soft plan went straight through the sphere. The
     keep-out shrunk to leave the start out, the plan is hard and passes the sphere farther than
     the obstacle-free path does."""
-    from planner.ambient import Sphere
     from planner.latent_graph import CUT_FACTOR
     from replanning.replanner import END_GAP, leaving_ends
 
     planner, start, goal, limits = grasp
     st = ReplanSettings()
     cut = CUT_FACTOR * st.clearance
-    free = Replanner(planner, goal, limits, st).first_path(start, ObstacleState.empty())
+    free = Replanner(planner, goal, limits, st).first_path(start, Spheres.empty())
     # a 4 cm sphere on the free path, 30% along it; the start moved to 9 cm of its centre
     centre = pose(free, 0.3 * free.length)[:3]
     towards = (start[:3] - centre) / np.linalg.norm(start[:3] - centre)
     held = np.r_[centre + 0.09 * towards, start[3:]]
-    sp = Sphere(tuple(centre), 0.04 + st.inflate, st.eta)
-    assert np.linalg.norm(held[:3] - centre) < sp.radius + cut  # the start is inside
-    (shrunk,) = leaving_ends([sp], [held[:3], goal[:3]], cut)
-    assert shrunk.radius == pytest.approx(0.09 - cut - END_GAP)
-    far = Sphere(tuple(centre + [0.0, 0.0, 0.5]), sp.radius, sp.eta)
-    assert leaving_ends([far], [held[:3], goal[:3]], cut) == [far]  # nothing near: unchanged
+    sp = Spheres.at_rest(centre, 0.04 + st.inflate)
+    assert np.linalg.norm(held[:3] - centre) < sp.radius[0] + cut  # the start is inside
+    shrunk = leaving_ends(sp, [held[:3], goal[:3]], cut)
+    assert shrunk.radius[0] == pytest.approx(0.09 - cut - END_GAP)
+    np.testing.assert_array_equal(shrunk.position, sp.position)
+    far = Spheres.at_rest(centre + [0.0, 0.0, 0.5], sp.radius)
+    assert leaving_ends(far, [held[:3], goal[:3]], cut).same_as(far)  # nothing near: unchanged
 
     rp = Replanner(planner, goal, limits, st)
     path = rp.first_path(held, obstacle(centre))
@@ -287,11 +287,11 @@ def test_a_sphere_faster_than_plan_speed_is_left_to_the_safety_filter(grasp):
     planner, start, goal, limits = grasp
     top = limits.max_linear_velocity
     rp = Replanner(planner, goal, limits, ReplanSettings(plan_speed=top))
-    old = rp.first_path(start, ObstacleState.empty())
+    old = rp.first_path(start, Spheres.empty())
     s_now = 0.2 * old.length
     ahead = pose(old, 0.6 * old.length)[:3]
 
-    def moving(speed: float) -> ObstacleState:
+    def moving(speed: float) -> Spheres:
         obs = obstacle(ahead)
         obs.velocity[0] = [0.0, speed, 0.0]
         return obs

@@ -11,11 +11,10 @@ import numpy as np
 import pytest
 
 from controller.controller import CartesianController
-from controller.interface import ObstacleState
 from controller.pose_path import PosePath
-from controller.quaternion import matrix_to_quat
 from controller.robot_config import RobotConfig, load_robot_config
 from controller.robot_model import build_robot_model
+from geometry.spheres import Spheres
 from model.config_io import CONFIG_DIR
 from robots.franka import FrankaRobot, RobotError
 
@@ -40,7 +39,7 @@ def follow(robot: FrankaRobot, ctrl: CartesianController, seconds: float) -> dic
     while time.monotonic() < t_end:
         robot.wait_for_cycle()
         q, dq = robot.read_joint_state()
-        info = ctrl.step(q, dq, ObstacleState.empty())
+        info = ctrl.step(q, dq, Spheres.empty())
         robot.write_torque(info.tau)
         q_log.append(q)
         steps += 1
@@ -55,7 +54,7 @@ def test_a_tcp_motion_over_libfranka_reaches_its_goal(server, fr3):
     ctrl = CartesianController(fr3, model, safety_margin=0.03)
     q, dq = robot.read_joint_state()
     ctrl.dyn.update(q, dq)
-    start = np.r_[ctrl.dyn.tcp_position, matrix_to_quat(ctrl.dyn.tcp_rotation)]
+    start = ctrl.dyn.tcp_pose
     goal = start + np.r_[0.06, -0.05, -0.04, np.zeros(4)]
     ctrl.set_path(PosePath.from_waypoints(np.stack([start, goal]), fr3.timing))
     robot.start_torque()
@@ -78,7 +77,7 @@ def test_a_server_that_dies_mid_motion_ends_the_run_with_a_message(server, fr3):
     ctrl = CartesianController(fr3, robot.model, safety_margin=0.03)
     q, dq = robot.read_joint_state()
     ctrl.dyn.update(q, dq)
-    here = np.r_[ctrl.dyn.tcp_position, matrix_to_quat(ctrl.dyn.tcp_rotation)]
+    here = ctrl.dyn.tcp_pose
     there = here + np.r_[0.0, 0.0, -0.02, np.zeros(4)]
     ctrl.set_path(PosePath.from_waypoints(np.stack([here, there]), fr3.timing))
     robot.start_torque()

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from controller.controller import CartesianController
-from controller.interface import ObstacleState
 from controller.pose_path import PosePath
 from controller.quaternion import matrix_to_quat
+from geometry.spheres import Spheres
 from sim.mujoco_robot import MujocoPanda
 from sim.panda_scene import build_scene
 
@@ -37,7 +37,7 @@ def _squeeze(robot_cfg, panda, table: bool, steps: int = 4000) -> dict[str, floa
     table_geom = np.array([scene.table_geom_id])
     clearance, contacts, touching = np.inf, 0, set()
     for i in range(steps):
-        obs = ObstacleState(
+        obs = Spheres(
             (START + VELOCITY * i * cfg.control_period)[None],
             VELOCITY[None],
             np.zeros((1, 3)),
