@@ -307,6 +307,7 @@ COMMANDS = {
     "train": "train a skill's VAE (geoskill train --skill NAME --out MODEL.pt)",
     "plot": "draw the latent space of a model (geoskill plot --model MODEL.pt --out FIG.png)",
     "geodesic": "plan a geodesic between two poses (geoskill geodesic --model M.pt --start ...)",
+    "capsules": "fit a robot's collision capsules (geoskill capsules --robot panda|fr3)",
     "campaign": "run random scenarios around a skill (geoskill campaign --skill NAME --runs N "
     "--out DIR)",
 }
@@ -384,6 +385,10 @@ def geoskill(argv: list[str] | None = None) -> int:
         from app.campaign_cli import campaign_main
 
         return campaign_main(rest)
+    if command == "capsules":
+        from app.capsules_cli import capsules_main
+
+        return capsules_main(rest)
     if command == "geodesic":
         from app.geodesic_cli import geodesic_main
 

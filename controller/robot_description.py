@@ -88,8 +88,11 @@ def panda_urdf_path() -> Path:
     return panda_description_dir() / "urdf" / "panda.urdf"
 
 
+DESCRIPTIONS = ("panda", "fr3")  # the robots whose URDF an installed package ships
+
+
 def description(name: str) -> RobotDescription:
-    """The description `name` (`panda` or `fr3`); ValueError for another."""
+    """The description `name` (one of DESCRIPTIONS); ValueError for another."""
     if name == "panda":
         return RobotDescription("panda", panda_urdf_path(), "panda")
     if name == "fr3":

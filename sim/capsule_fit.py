@@ -1,5 +1,5 @@
 """Fit one conservative, tight collision capsule per arm link (run:
-`python -m sim.capsule_fit [--robot panda|fr3]`).
+`geoskill capsules [--robot panda|fr3]`).
 
 A capsule is the set of points within `radius` of the segment a-b, in the link's frame. The fit
 minimises the capsule volume subject to containing every vertex of the link's collision mesh (or,
@@ -9,12 +9,10 @@ robot's own URDF (controller.robot_description).
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 import trimesh
@@ -174,26 +172,3 @@ def yaml_block(capsules: list[dict]) -> str:
             f"radius: {c['radius']!r}}}"
         )
     return "\n".join(lines) + "\n"
-
-
-def main(argv: Sequence[str] | None = None) -> None:
-    """Fit, print the YAML block and the volume table; `--out FILE` also writes the block."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, help="write the YAML block to this file")
-    parser.add_argument("--robot", choices=("panda", "fr3"), default="panda",
-                        help="whose collision meshes (default: panda)")  # fmt: skip
-    args = parser.parse_args(argv)
-    capsules = fit_all(args.robot)
-    block = yaml_block(capsules)
-    print(block)
-    print(f"{'capsule':<12} {'volume [m^3]':>13} {'hull [m^3]':>13} {'ratio':>6}")
-    for c in capsules:
-        label = c["name"] or c["link"]
-        print(f"{label:<12} {c['volume']:13.6e} {c['hull_volume']:13.6e} {c['ratio']:6.3f}")
-    if args.out is not None:
-        args.out.write_text(block)
-        print(f"wrote {args.out}")
-
-
-if __name__ == "__main__":
-    main()

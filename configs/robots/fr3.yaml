@@ -62,7 +62,7 @@ qp:
   brake_damping: 20.0              # 1/s, braking fallback
 
 # One capsule per link in the link's frame, fitted to franky-sim's FR3 collision meshes by
-# `python -m sim.capsule_fit --robot fr3` (tests/sim/test_capsule_fit.py checks they contain every
+# `geoskill capsules --robot fr3` (tests/sim/test_capsule_fit.py checks they contain every
 # vertex).
 capsules:
   - {link: fr3_link0, a: [-0.0008, 0.0, 0.0517], b: [-0.0568, -0.0009, 0.0208], radius: 0.106}

@@ -54,7 +54,7 @@ qp:
   brake_damping: 20.0              # 1/s, braking fallback
 
 # One capsule per link in the link's frame, fitted to example-robot-data's collision meshes by
-# `python -m sim.capsule_fit` (tests/sim/test_capsule_fit.py checks they contain every vertex).
+# `geoskill capsules` (tests/sim/test_capsule_fit.py checks they contain every vertex).
 capsules:
   - {link: panda_link0, a: [0.0002, 0.0, 0.0518], b: [-0.0566, -0.0001, 0.0125], radius: 0.1043}
   - {link: panda_link1, a: [0.0, -0.0534, 0.0008], b: [0.0, -0.0002, -0.1397], radius: 0.0763}
