@@ -24,7 +24,6 @@ from app.clocks import RobotClock
 from app.control_loop import ControlLoop
 from app.motion import MotionEvents, plan_motion, with_speed
 from app.obstacle_sources import PerceivedSource, ScriptedSource
-from app.run_checks import start_overlap_problem
 from app.run_log import RunLog
 from app.run_scenario import RunResult
 from app.run_summary import goal_error, summarise
@@ -78,8 +77,6 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResu
         obstacles = PerceivedSource(live)
     first = obstacles.first()
     motion = plan_motion(sc, cfg, model, first, source)
-    if (why := start_overlap_problem(cfg, motion.q0, first, sc.safety_margin)) is not None:
-        raise ConfigError(f"{source}: {why}")
     # the planner process is forked before franky's threads and sockets exist
     replans = None if motion.replanner is None else AsyncReplans(motion.replanner,
                                                                   motion.replan_steps)  # fmt: skip
@@ -126,8 +123,7 @@ def _run(sc, cfg, host, seed, confirm, realtime_kernel, source, live) -> RunResu
         obstacle_feed_rejected_by=dict(obstacles.feed.rejected_by),
     )
     if live is not None:
-        summary["live_obstacles"] = {"address": list(live.address), "received": live.received,
-                                     "malformed": live.malformed}  # fmt: skip
+        summary["live_obstacles"] = live.figures()
     summary["control"]["mode"] = "robot"
     summary["control"].update(loop.clock.figures(end.cycles, log["cycle_us"]))
     if planner is not None:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.run_checks import start_overlap_problem
 from controller.controller import CartesianController, StepInfo
 from controller.dynamics import RobotDynamics
 from controller.ik import solve_ik
@@ -16,6 +17,7 @@ from controller.quaternion import quat_angle, quat_to_matrix
 from controller.robot_config import RobotConfig
 from controller.robot_model import RobotModel
 from geometry.spheres import Spheres
+from model.config_io import ConfigError
 from replanning.replan_loop import AsyncReplans, LockstepReplans
 from replanning.replanner import Replanner, ReplanSettings
 from sim.scenario import GeodesicPath, Scenario
@@ -51,9 +53,20 @@ class Motion:
 def plan_motion(
     sc: Scenario, cfg: RobotConfig, panda: RobotModel, obstacles: Spheres, source: str
 ) -> Motion:
-    """The scenario's motion. Waypoints: joined by straight lines and slerp from the start. A
-    geodesic: planned on the skill's shipped model from path.start (or, without the obstacle
-    metric, the straight pose interpolation from the same start to the same goal)."""
+    """The scenario's motion around `obstacles` (those at its start). Waypoints: joined by
+    straight lines and slerp from the start. A geodesic: planned on the skill's shipped model
+    from path.start (or, without the obstacle metric, the straight pose interpolation from the
+    same start to the same goal). ConfigError (naming `source`) when a sphere is already within
+    the safety margin of a link at the start configuration: such a run cannot start safely."""
+    motion = _motion(sc, cfg, panda, obstacles, source)
+    if (why := start_overlap_problem(cfg, motion.q0, obstacles, sc.safety_margin)) is not None:
+        raise ConfigError(f"{source}: {why}")
+    return motion
+
+
+def _motion(
+    sc: Scenario, cfg: RobotConfig, panda: RobotModel, obstacles: Spheres, source: str
+) -> Motion:
     if not isinstance(sc.path, GeodesicPath):
         assert sc.start is not None
         if sc.start.joint is not None:

@@ -16,13 +16,11 @@ from app.control_loop import ControlLoop
 from app.fault_report import fault_report
 from app.motion import MotionEvents, plan_motion, with_speed
 from app.obstacle_sources import PerceivedSource, ScriptedSource
-from app.run_checks import start_overlap_problem
 from app.run_log import RunLog
 from app.run_summary import goal_error, summarise, thinned_curves
 from controller.controller import CartesianController
 from controller.robot_config import RobotConfig
 from controller.robot_model import build_robot_model
-from model.config_io import ConfigError
 from replanning.replan_loop import AsyncReplans, LockstepReplans, rate_while_moving
 from robots.live_obstacles import LiveObstacles
 from sim.faults import FaultInjector
@@ -95,8 +93,6 @@ def _run(
         obstacles = PerceivedSource(perceived)
     first = obstacles.first()
     motion = plan_motion(sc, cfg, model, first, source)
-    if (why := start_overlap_problem(cfg, motion.q0, first, sc.safety_margin)) is not None:
-        raise ConfigError(f"{source}: {why}")
     robot = MujocoPanda(build_scene(cfg, first.radius.tolist()))
     robot.set_joint_state(motion.q0)
     ctrl = CartesianController(cfg, model, sc.safety_margin, distance_constraints)
@@ -141,9 +137,7 @@ def _run(
     summary["obstacle_feed_rejected"] = feed.rejected
     if perceived is not None:
         summary["obstacle_feed_rejected_by"] = dict(feed.rejected_by)
-        summary["live_obstacles"] = {"address": list(perceived.address),
-                                     "received": perceived.received,
-                                     "malformed": perceived.malformed}  # fmt: skip
+        summary["live_obstacles"] = perceived.figures()
     if faults:
         summary["faults"] = fault_report(faults, summary, log, feed, cfg, sc)
     summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)

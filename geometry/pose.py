@@ -14,12 +14,3 @@ def pose(position: np.ndarray, quat: np.ndarray) -> Pose:
     """The pose of a position (3,) and a (w, x, y, z) quaternion (4,)."""
     return np.concatenate([np.asarray(position, dtype=float), np.asarray(quat, dtype=float)])
 
-
-def position_of(p: Pose) -> np.ndarray:
-    """The position (3,) of pose p (a view)."""
-    return p[..., :3]
-
-
-def quat_of(p: Pose) -> np.ndarray:
-    """The (w, x, y, z) quaternion (4,) of pose p (a view)."""
-    return p[..., 3:]

@@ -35,10 +35,6 @@ class Spheres:
     def __len__(self) -> int:
         return len(self.radius)
 
-    @property
-    def dim(self) -> int:
-        return self.position.shape[1]
-
     def take(self, index: np.ndarray | list[int] | slice) -> Spheres:
         """The spheres at `index` (copies)."""
         return Spheres(self.position[index].copy(), self.velocity[index].copy(),

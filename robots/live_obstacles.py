@@ -31,6 +31,7 @@ import socket
 import threading
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -123,6 +124,11 @@ class LiveObstacles:
         seen = np.isfinite(stamp)
         stale = seen & (now - stamp > self.max_age)
         return Spheres(p, v, np.zeros_like(p), r), stale, seen
+
+    def figures(self) -> dict[str, Any]:
+        """summary.json's `live_obstacles`: where it listened, the datagrams taken and refused."""
+        return {"address": list(self.address), "received": self.received,
+                "malformed": self.malformed}  # fmt: skip
 
     def close(self) -> None:
         self._running = False
