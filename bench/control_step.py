@@ -1,6 +1,7 @@
 """Time the whole controller step (state in, torque out) with 4 obstacles inside the influence
 distance, over 10,000 steps of a closed loop on the MuJoCo Panda; print p50/p99/max and the split
-across Pinocchio, Ruckig, the impedance law, FCL and the QP, and the step's floor.
+across Pinocchio, the timing (Ruckig), the compiled arithmetic (impedance law, distances, QP rows,
+with python-fcl on overlapping pairs) and the QP, and the step's floor.
 
     python bench/control_step.py [--steps 10000] [--json FILE]
 

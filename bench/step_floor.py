@@ -5,8 +5,8 @@ its libraries: the joint state Pinocchio evaluates, Ruckig's input, the capsule-
 step gave python-fcl (with both shapes' placements: only overlapping pairs go to FCL, the broad
 phase measuring the others in closed form) and the strict ProxSuite QP's problem. `replay`
 then makes exactly those calls again, step after step, with nothing between them: Pinocchio's
-computeAllTerms, computeJointJacobiansTimeVariation, updateFramePlacements and the TCP's frame
-Jacobian (controller.dynamics), one Ruckig update, placing and measuring each FCL pair
+computeAllTerms, computeJointJacobiansTimeVariation and updateFramePlacements
+(controller.dynamics), one Ruckig update, placing and measuring each FCL pair
 (controller.link_distances), and ProxSuite's update and solve of the same QP warm-started from
 the previous step's answer (controller.slack_qp). The time of each replayed step is what the
 step cannot go below with these libraries called one by one from Python; the step's own time
@@ -97,8 +97,6 @@ def replay(steps: list[StepCalls], ctrl: CartesianController, panda: RobotModel
     each library's time (us), and the replayed QP's answer (`answer`, (n, nv); read after the
     step's timing)."""
     model, data = panda.model, panda.new_data()
-    tcp = panda.tcp_frame_id
-    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     d = ctrl.distances
     capsules = [fcl.CollisionObject(fcl.Capsule(float(r), float(np.linalg.norm(b - a))),
                                     fcl.Transform())
@@ -132,12 +130,12 @@ def replay(steps: list[StepCalls], ctrl: CartesianController, panda: RobotModel
         pin.computeAllTerms(model, data, st.q, st.dq)
         pin.computeJointJacobiansTimeVariation(model, data, st.q, st.dq)
         pin.updateFramePlacements(model, data)
-        pin.getFrameJacobian(model, data, tcp, lwa)
         t1 = time.perf_counter()
         otg.update(inp, out)
         t2 = time.perf_counter()
-        for obj, centre in zip(objs, st.sphere_centre, strict=True):  # each sphere once
-            obj.setTranslation(centre)
+        if len(st.capsule):  # each sphere once, as the step places them for overlapping pairs
+            for obj, centre in zip(objs, st.sphere_centre, strict=True):
+                obj.setTranslation(centre)
         placed = set()
         for c, k in zip(st.capsule.tolist(), st.sphere.tolist(), strict=True):
             cap = capsules[c]

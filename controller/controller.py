@@ -26,16 +26,20 @@ from controller.constraints import (
 from controller.dynamics import RobotDynamics
 from controller.impedance import ImpedanceLaw
 from controller.kernels import all_finite, warm_up
-from controller.link_distances import DistancePairs, LinkDistances
+from controller.link_distances import LinkDistances
 from controller.path_timing import CartesianCommand, PathTiming
 from controller.pose_path import PosePath
 from controller.robot_config import RobotConfig
 from controller.robot_model import RobotModel
 from controller.safety_qp import SafetyQP
 from controller.spline_kernels import warm_up as warm_up_splines
+from controller.step_arithmetic import FILLED, StepArithmetic
 from geometry.spheres import Spheres
 
-PARTS = ("pinocchio", "ruckig", "impedance", "fcl", "qp")
+# where a step's time goes: Pinocchio, the timing (Ruckig and the path), the compiled arithmetic
+# (impedance law, capsule-sphere pairs, the QP's rows: controller.step_arithmetic) with
+# python-fcl on overlapping pairs, and the safety QP's solve and fallbacks
+PARTS = ("pinocchio", "ruckig", "arithmetic", "qp")
 
 
 def clip_to(tau: np.ndarray, window: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
@@ -107,6 +111,8 @@ class CartesianController:
             constraints.append(self.table)
         rows = 7 + cfg.qp.max_distance_rows + (0 if self.table is None else self.table.n_rows)
         self.qp = SafetyQP(panda.model.nv, rows, cfg.qp, constraints)
+        self.arithmetic = StepArithmetic(self.impedance, self.distances, self.qp, cfg.qp)
+        self.arithmetic.warm_up(self.dyn)
         self.barrier_margin = safety_margin + cfg.qp.barrier_buffer
         self.tau_prev: np.ndarray | None = None
         self.counters = ControllerCounters()
@@ -139,26 +145,20 @@ class CartesianController:
         t1 = time.perf_counter()
         cmd = self.timing.step()
         t2 = time.perf_counter()
-        tau_imp = self.impedance.torque(dyn, cmd)
+        tau_prev = self.tau_prev
+        ar = self.arithmetic.run(dyn, cmd, obstacles, tau_prev, self.barrier_margin)
         e = self.impedance.error
         self.timing.follow_lag(math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]))
+        tau_imp, pairs = ar.tau_imp, ar.pairs
         t3 = time.perf_counter()
-        self.distances.place(dyn)
-        pairs: DistancePairs = self.distances.compute(
-            obstacles,
-            self.cfg.qp.influence_distance,
-            self.cfg.qp.max_distance_rows,
-            self.cfg.qp.max_pairs_per_obstacle,
-        )
-        table_clearance = np.inf if self.table is None else self.table.update()
-        t4 = time.perf_counter()
-        window = self.torque_limit.bounds(self.tau_prev)
+        window = self.torque_limit.bounds(tau_prev)
         fallback = active = relaxed = False
         reason = "non-finite"
         sol = None
-        if all_finite(tau_imp):
-            ctx = StepContext(dyn, self.tau_prev, obstacles, pairs, self.barrier_margin)
-            sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric, self.force_infeasible)
+        if ar.status == FILLED:
+            ctx = StepContext(dyn, tau_prev, obstacles, pairs, self.barrier_margin)
+            sol = self.qp.solve(ctx, tau_imp, self.impedance.task_metric, self.force_infeasible,
+                                filled=True)  # fmt: skip
             tau, active = sol.tau, sol.obstacle_active
             if not sol.ok:
                 fallback, relaxed, reason = True, sol.relaxed, sol.status
@@ -177,17 +177,16 @@ class CartesianController:
                 tau = self.brake_torque(window)
         tau = clip_to(tau, window)
         self.tau_prev = tau
-        t5 = time.perf_counter()
+        t4 = time.perf_counter()
         parts = {
             "pinocchio": (t1 - t0) * 1e6,
             "ruckig": (t2 - t1) * 1e6,
-            "impedance": (t3 - t2) * 1e6,
-            "fcl": (t4 - t3) * 1e6,
-            "qp": (t5 - t4) * 1e6,
+            "arithmetic": (t3 - t2) * 1e6,
+            "qp": (t4 - t3) * 1e6,
         }
         info = self._info(tau.copy(), cmd, pairs.min_distance, len(pairs.distance), fallback, parts)
         info.obstacle_active, info.relaxed = active, relaxed
-        info.table_clearance = table_clearance
+        info.table_clearance = ar.table_clearance
         return info
 
     def _info(

@@ -1,16 +1,39 @@
-"""Per-step rigid-body quantities of the arm from Pinocchio: M, C dq + g, TCP pose and Jacobian."""
+"""Per-step rigid-body quantities of the arm from Pinocchio: M, C dq + g, TCP pose and Jacobian.
+
+`RobotDynamics.update` refreshes its arrays in place: a caller that keeps one across steps
+copies it."""
 
 from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
 
-from controller.kernels import symmetric_from_upper
+from controller.kernels import read_dynamics
 from controller.quaternion import matrix_to_quat
 from controller.robot_model import RobotModel
 from geometry.pose import Pose, pose
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+SE3_BYTES = 96  # one placement in Pinocchio's vector: the rotation (column-major), then translation
+
+
+def frame_placements(model: pin.Model, data: pin.Data) -> np.ndarray:
+    """(nframes, 12) a view of every frame's placement in `data` (row f: frame f's rotation,
+    column-major, then its translation), which Pinocchio's algorithms update in place.
+
+    `data.oMf` is one contiguous vector of placements; the view is checked against each frame
+    read through the bindings (on a random configuration) and a copy-free view is refused
+    (ValueError) if Pinocchio ever lays them out otherwise."""
+    first = data.oMf[0].rotation
+    view = np.lib.stride_tricks.as_strided(first, shape=(model.nframes, 12),
+                                           strides=(SE3_BYTES, 8), writeable=False)  # fmt: skip
+    pin.framesForwardKinematics(model, data, pin.randomConfiguration(model))
+    for f in range(model.nframes):
+        placement = data.oMf[f]
+        if not (np.array_equal(view[f, :9], placement.rotation.ravel(order="F"))
+                and np.array_equal(view[f, 9:], placement.translation)):  # fmt: skip
+            raise ValueError("Pinocchio's frame placements are not one contiguous vector")
+    return view
 
 
 class RobotDynamics:
@@ -33,7 +56,8 @@ class RobotDynamics:
         # without the bindings' accessors
         data = self.data
         self._M_upper, self._nle, self._J, self._dJ = data.M, data.nle, data.J, data.dJ
-        self._tcp = data.oMf[panda.tcp_frame_id]
+        self.frames = frame_placements(self.model, data)  # (nframes, 12), see frame_placements
+        self._tcp_cols = int(self.model.frames[panda.tcp_frame_id].parentJoint)
 
     def update(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Mass matrix, nonlinear effects C(q,dq) dq + g(q), placements and Jacobians at (q, dq)."""
@@ -43,16 +67,11 @@ class RobotDynamics:
         pin.computeAllTerms(model, data, self.q, self.dq)  # M, nle, placements, data.J
         pin.computeJointJacobiansTimeVariation(model, data, self.q, self.dq)  # data.dJ
         pin.updateFramePlacements(model, data)
-        M = np.empty((model.nv, model.nv))
-        symmetric_from_upper(self._M_upper, M)  # Pinocchio fills M's upper triangle
-        self.M = M
-        self.nle = self._nle.copy()
-        tcp = self._tcp
-        self.tcp_position = tcp.translation.copy()
-        self.tcp_rotation = tcp.rotation.copy()
-        self.J_tcp = pin.getFrameJacobian(model, data, self.panda.tcp_frame_id, LWA)
-        self.J_world = self._J.copy()  # world-frame joint Jacobians (spatial, at the origin)
-        self.dJ_world = self._dJ.copy()
+        # M (Pinocchio fills its upper triangle), nle, the world-frame joint Jacobians (spatial,
+        # at the origin) and the TCP's pose and Jacobian, read in place in one compiled call
+        read_dynamics(self._M_upper, self._nle, self._J, self._dJ, self.frames,
+                      self.panda.tcp_frame_id, self._tcp_cols, self.M, self.nle, self.J_world,
+                      self.dJ_world, self.J_tcp, self.tcp_position, self.tcp_rotation)  # fmt: skip
 
     @property
     def tcp_pose(self) -> Pose:

@@ -362,28 +362,28 @@ def broad_phase(a, b, cap_radius, centre, obs_radius, influence, max_pairs, per_
 
 
 @njit(cache=True)
-def capsule_ends(H, frame_index, a_local, b_local, local_rot):
-    """World ends and axis frames of the capsules: for capsule k on frame f = frame_index[k]
-    with pose H[f] = (R, t), a = R a_local + t, b = R b_local + t and R local_rot[k].
-    Returns (a, b, rotation)."""
+def capsule_ends(frames, frame_ids, a_local, b_local, local_rot):
+    """World ends and axis frames of the capsules: for capsule k on frame f = frame_ids[k]
+    with placement frames[f] = (R column-major, t), a = R a_local + t, b = R b_local + t and
+    R local_rot[k]. Returns (a, b, rotation)."""
     nc = a_local.shape[0]
     a = np.empty((nc, 3))
     b = np.empty((nc, 3))
     rot = np.empty((nc, 3, 3))
     for k in range(nc):
-        f = frame_index[k]
+        f = frames[frame_ids[k]]
         for i in range(3):
             sa = 0.0
             sb = 0.0
             for j in range(3):
-                sa += H[f, i, j] * a_local[k, j]
-                sb += H[f, i, j] * b_local[k, j]
-            a[k, i] = sa + H[f, i, 3]
-            b[k, i] = sb + H[f, i, 3]
+                sa += f[3 * j + i] * a_local[k, j]
+                sb += f[3 * j + i] * b_local[k, j]
+            a[k, i] = sa + f[9 + i]
+            b[k, i] = sb + f[9 + i]
             for m in range(3):
                 s = 0.0
                 for j in range(3):
-                    s += H[f, i, j] * local_rot[k, j, m]
+                    s += f[3 * j + i] * local_rot[k, j, m]
                 rot[k, i, m] = s
     return a, b, rot
 
@@ -524,6 +524,60 @@ def qp_objective_into(M, task_metric, weight, tau_free, H, g):
 
 
 @njit(cache=True)
+def fill_problem(M, nle, q, dq, J, dJ, tau_prev, tau_imp, task_metric, weight, tau_max,
+                 torque_step, pos_lo, pos_hi, pos_k1, pos_k2, vel, vel_gain, torque_rate,
+                 joint_count, caps, obst, point, normal, dist, v_obs, a_obs, margin, k1, k2,
+                 table_ncols, table_point, table_dist, table_influence, table_margin, H, g, C,
+                 lo, hi, l_box, u_box, rows_used, out):  # fmt: skip
+    """The safety QP of one step in one call, for the controller's own constraints in their
+    order (controller.safety_qp): the box of the joint-limit and velocity barriers
+    (limit_barrier_into, velocity_barrier_into, settle_box), the torque window's rows, the
+    obstacle pairs' rows (distance_rows_into; none without pairs), the table's
+    (table_rows_into; table_ncols empty: no table), the rows used last step and not now freed,
+    and the objective (qp_objective_into; weight 0: H = M, g = nle - tau_imp). Writes
+    (distance rows, table rows, rows in all) into out[0:3]; returns False (out unset) if the
+    rows do not fit."""
+    for i in range(l_box.shape[0]):
+        l_box[i] = -1e20
+        u_box[i] = 1e20
+    limit_barrier_into(pos_lo, pos_hi, q, dq, pos_k1, pos_k2, l_box, u_box)
+    velocity_barrier_into(vel, dq, vel_gain, M, torque_rate, l_box, u_box)
+    r = torque_rows_into(M, nle, tau_max, torque_step, tau_prev, C, lo, hi, 0)
+    if r < 0:
+        return False
+    m_dist = 0
+    if caps.shape[0] > 0:
+        m_dist = distance_rows_into(J, dJ, dq, joint_count, caps, obst, point, normal, v_obs,
+                                    a_obs, dist, margin, k1, k2, C, lo, hi, r)  # fmt: skip
+        if m_dist < 0:
+            return False
+    r += m_dist
+    m_table = 0
+    if table_ncols.shape[0] > 0:
+        m_table = table_rows_into(J, dJ, dq, table_ncols, table_point, table_dist,
+                                  table_influence, table_margin, k1, k2, C, lo, hi, r)  # fmt: skip
+        if m_table < 0:
+            return False
+    r += m_table
+    if r < rows_used:
+        free_rows(C, lo, hi, r, rows_used)
+    settle_box(l_box, u_box)
+    n = M.shape[0]
+    tau_free = np.empty(n)
+    for i in range(n):
+        tau_free[i] = tau_imp[i] - nle[i]
+    if weight == 0.0:
+        for i in range(n):
+            for k in range(n):
+                H[i, k] = M[i, k]
+            g[i] = -tau_free[i]
+    else:
+        qp_objective_into(M, task_metric, weight, tau_free, H, g)
+    out[0], out[1], out[2] = m_dist, m_table, r
+    return True
+
+
+@njit(cache=True)
 def any_above(z, start, stop, threshold):
     """Whether |z[i]| > threshold for some i in start..stop."""
     for i in range(start, stop):  # noqa: SIM110 (numba compiles loops, not generators)
@@ -541,6 +595,39 @@ def symmetric_from_upper(upper, out):
         for k in range(i, n):
             out[i, k] = upper[i, k]
             out[k, i] = upper[i, k]
+
+
+@njit(cache=True)
+def read_dynamics(M_upper, nle_src, J_src, dJ_src, frames, tcp, tcp_cols, M, nle, J, dJ, J_tcp,
+                  p, R):  # fmt: skip
+    """One step's reads of Pinocchio's results into the caller's arrays: M from its upper
+    triangle, C dq + g, the world-frame joint Jacobians and their derivative, the TCP's
+    placement (frames[tcp]: rotation column-major, then translation) and its Jacobian in the
+    world-aligned TCP frame, J_tcp = [Jv + Jw x p; Jw] over the first tcp_cols joints (those
+    that move it; the others' columns zero): pinocchio.getFrameJacobian's LOCAL_WORLD_ALIGNED."""
+    symmetric_from_upper(M_upper, M)
+    n = nle.shape[0]
+    for k in range(n):
+        nle[k] = nle_src[k]
+        for i in range(6):
+            J[i, k] = J_src[i, k]
+            dJ[i, k] = dJ_src[i, k]
+    f = frames[tcp]
+    for i in range(3):
+        p[i] = f[9 + i]
+        for j in range(3):
+            R[i, j] = f[3 * j + i]
+    px, py, pz = p[0], p[1], p[2]
+    for k in range(n):
+        if k < tcp_cols:
+            wx, wy, wz = J[3, k], J[4, k], J[5, k]
+            J_tcp[0, k] = J[0, k] + (wy * pz - wz * py)
+            J_tcp[1, k] = J[1, k] + (wz * px - wx * pz)
+            J_tcp[2, k] = J[2, k] + (wx * py - wy * px)
+            J_tcp[3, k], J_tcp[4, k], J_tcp[5, k] = wx, wy, wz
+        else:
+            for i in range(6):
+                J_tcp[i, k] = 0.0
 
 
 @njit(cache=True)
@@ -588,7 +675,10 @@ def warm_up() -> None:
     broad_phase(a, b, np.ones(2), pts, np.ones(1), 0.1, 4, 2)
     pair_geometry(a, b, np.ones(2), pts, np.ones(1), idx, idx)
     near_pairs(a, b, np.ones(2), pts, np.ones(1), 0.1, 4, 2)
-    capsule_ends(np.zeros((1, 4, 4)), idx, pts, pts, np.zeros((1, 3, 3)))
+    # as controller.dynamics.frame_placements gives them: a strided, read-only view
+    frames = np.lib.stride_tricks.as_strided(np.zeros(24), shape=(2, 12), strides=(96, 8),
+                                             writeable=False)  # fmt: skip
+    capsule_ends(frames, idx, pts, pts, np.zeros((1, 3, 3)))
     table_distances(a, b, idx, np.ones(1), 0.0, pts, np.zeros(1))
     C, lo, hi = np.zeros((9, 7)), np.zeros(9), np.zeros(9)
     distance_rows_into(J, J, z7, idx, idx, idx, pts, pts, pts, pts, np.zeros(1), 0.0, 1.0, 1.0,
@@ -599,7 +689,16 @@ def warm_up() -> None:
     settle_box(z7.copy(), z7.copy())
     qp_objective_into(M, M, 1.0, z7, M.copy(), z7.copy())
     any_above(z7, 0, 7, 1.0)
+    rows = np.zeros(3, dtype=np.int64)
+    for weight in (0.0, 1.0):
+        fill_problem(M, z7, z7, z7, J, J, z7, z7, M, weight, z7 + 1.0, 1.0, z7 - 1.0, z7 + 1.0,
+                     1.0, 1.0, z7 + 1.0, 1.0, 1.0, idx, idx, idx, pts, pts, np.zeros(1), pts,
+                     pts, 0.0, 1.0, 1.0, idx, pts, np.zeros(1), 0.1, 0.0, M.copy(), z7.copy(),
+                     C, lo, hi, z7.copy(), z7.copy(), 9, rows)  # fmt: skip
     symmetric_from_upper(np.asfortranarray(M), M.copy())  # Pinocchio's data.M is column-major
+    J6 = np.asfortranarray(np.eye(6, 7))
+    read_dynamics(np.asfortranarray(M), z7, J6, J6, frames, 1, 7, M.copy(), z7.copy(), J.copy(),
+                  J.copy(), J.copy(), z3.copy(), np.eye(3))  # fmt: skip
     all_finite(z7)
     all_finite(pts)
     valid_obstacles(pts, pts, pts, np.ones(1))

@@ -78,7 +78,7 @@ class LinkDistances:
             self._objects.append(
                 fcl.CollisionObject(fcl.Capsule(c.radius, length), fcl.Transform())
             )
-        self._local_rot = np.array(local_rot)
+        self.local_rot = np.array(local_rot)
         self._spheres: list[tuple[float, fcl.CollisionObject]] = []
         self._request_signed = fcl.DistanceRequest(
             enable_nearest_points=True, enable_signed_distance=True
@@ -87,12 +87,6 @@ class LinkDistances:
         self.b_world = np.zeros_like(self.b_local)
         self._placed = np.zeros(len(capsules), dtype=bool)
         self._cap_rotation = np.tile(np.eye(3), (len(capsules), 1, 1))
-        self._centre = np.zeros_like(self.a_local)
-        self._unique_frames, self._frame_index = np.unique(self.frame_ids, return_inverse=True)
-        self._unique_frame_list = [int(f) for f in self._unique_frames]
-        self._frame_poses = np.zeros((len(self._unique_frames), 4, 4))
-        self._data: object = None  # the Pinocchio Data whose placements `_frames` refers to
-        self._frames: list = []
 
     @property
     def capsule_rotation(self) -> np.ndarray:
@@ -101,16 +95,15 @@ class LinkDistances:
 
     def place(self, dyn: RobotDynamics) -> None:
         """World endpoints of every capsule for the configuration in `dyn`."""
-        if dyn.data is not self._data:  # the frames' placements, held as Pinocchio updates them
-            self._data = dyn.data
-            self._frames = [dyn.data.oMf[f] for f in self._unique_frame_list]
-        H = self._frame_poses
-        for j, placement in enumerate(self._frames):
-            H[j] = placement.homogeneous
-        self.a_world, self.b_world, self._cap_rotation = capsule_ends(
-            H, self._frame_index, self.a_local, self.b_local, self._local_rot
+        self.a_world, self.b_world, rotation = capsule_ends(
+            dyn.frames, self.frame_ids, self.a_local, self.b_local, self.local_rot
         )
-        self._centre = 0.5 * (self.a_world + self.b_world)
+        self.placed(rotation)
+
+    def placed(self, rotation: np.ndarray) -> None:
+        """The capsules were placed (a_world, b_world set; `rotation` their axis frames): their
+        FCL objects are placed again when next needed."""
+        self._cap_rotation = rotation
         self._placed[:] = False
 
     def _place_spheres(self, obs: Spheres) -> list[fcl.CollisionObject]:
@@ -143,6 +136,12 @@ class LinkDistances:
             self.a_world, self.b_world, self.radius, obs.position, obs.radius,
             influence, max_pairs, len(self.radius) if per_obstacle is None else per_obstacle,
         )  # fmt: skip
+        return self.pairs_from(obs, influence, caps, obst, dist, link_pt, normal)
+
+    def pairs_from(self, obs: Spheres, influence: float, caps: np.ndarray, obst: np.ndarray,
+                   dist: np.ndarray, link_pt: np.ndarray, normal: np.ndarray) -> DistancePairs:
+        """The broad phase's pairs (kernels.near_pairs, closest first) finished: python-fcl's
+        signed distance for the overlapping ones, then those inside `influence` kept."""
         if dist[0] <= TOUCHING:  # closest first: some pair overlaps
             overlapping = np.flatnonzero(dist <= TOUCHING)
             self._signed_distances(obs, caps, obst, overlapping, dist, link_pt)
@@ -169,7 +168,7 @@ class LinkDistances:
             cap = objects[i]
             if not placed[i]:  # FCL's capsule is along its z axis, centred at its origin
                 cap.setRotation(self._cap_rotation[i])
-                cap.setTranslation(self._centre[i])
+                cap.setTranslation(0.5 * (self.a_world[i] + self.b_world[i]))
                 placed[i] = True
             result = fcl.DistanceResult()
             dist[j] = fcl.distance(cap, spheres[int(obst[j])], self._request_signed, result)

@@ -28,12 +28,14 @@ import numpy as np
 from controller.constraints import (
     INF,
     BoxConstraint,
+    JointPositionLimit,
+    JointVelocityLimit,
     ObstacleDistance,
     StepContext,
     TableClearance,
     TorqueLimit,
 )
-from controller.kernels import any_above, free_rows, qp_objective_into, settle_box
+from controller.kernels import any_above, fill_problem, free_rows, qp_objective_into, settle_box
 from controller.robot_config import QPConfig
 from controller.slack_qp import QPSettings, SlackQP, WarmQP
 
@@ -87,7 +89,7 @@ class SafetyQP:
             (c, next((name for kind, name in named if isinstance(c, kind)), ""))
             for c in self.constraints if not isinstance(c, BoxConstraint)
         ]  # fmt: skip
-        self._rows_used = 0  # rows [0, _rows_used) hold last step's constraints; the rest are free
+        self.rows_used = 0  # rows [0, _rows_used) hold last step's constraints; the rest are free
         self.main = SlackQP(nv, n_rows, settings, slacks=2)
         self.brake = SlackQP(nv, n_rows, settings, soft_box=True)
         self._episode = False  # the last step's barriers gave way: start from the slack QP
@@ -95,6 +97,13 @@ class SafetyQP:
         self._C_brake = np.zeros((n_rows, nv))
         self._l_brake = np.full(n_rows, -INF)
         self._u_brake = np.full(n_rows, INF)
+        self.fused = _controller_set(self.constraints)
+        self.layout = np.zeros(3, dtype=np.int64)  # fill_problem's (distance, table, all) rows
+        self._no_pairs = np.zeros(0, dtype=np.int64)
+        self._no_points = np.zeros((0, 3))
+        self._no_distances = np.zeros(0)
+        distance = None if self.fused is None else self.fused[3]
+        self._joint_count = self._no_pairs if distance is None else distance.distances.joint_count
 
     def assemble(self, ctx: StepContext) -> None:
         """Fill C, l, u, l_box, u_box from the constraints (too many rows is an error)."""
@@ -117,10 +126,61 @@ class SafetyQP:
             elif kind == "table":
                 self._table_rows = slice(r, r + m)
             r += m
-        if r < self._rows_used:  # rows filled last step but not this one: free again
-            free_rows(C, lo_rows, hi_rows, r, self._rows_used)
-        self._rows_used = r
+        if r < self.rows_used:  # rows filled last step but not this one: free again
+            free_rows(C, lo_rows, hi_rows, r, self.rows_used)
+        self.rows_used = r
         settle_box(l_box, u_box)  # a state already past a barrier: keep the one that brakes
+
+    def fill(self, ctx: StepContext, tau_imp: np.ndarray,
+             task_metric: np.ndarray | None = None) -> None:  # fmt: skip
+        """The whole problem of this step (assemble, then objective) into the strict QP's
+        arrays: for the controller's own constraints one compiled call (kernels.fill_problem),
+        for any other list the constraints one by one."""
+        if self.fused is None:
+            self.assemble(ctx)
+            self.objective(ctx, tau_imp, task_metric)
+            return
+        torque, position, velocity, distance, table = self.fused
+        dyn, pairs, obs = ctx.dyn, ctx.pairs, ctx.obstacles
+        weight = 0.0 if task_metric is None else self.task_weight
+        if pairs is None or distance is None or len(pairs.distance) == 0:
+            caps = obst = self._no_pairs
+            point = normal = self._no_points
+            dist = self._no_distances
+        else:
+            caps, obst, point = pairs.capsule, pairs.obstacle, pairs.link_point
+            normal, dist = pairs.normal, pairs.distance
+        barrier = distance if distance is not None else table
+        k1, k2 = (0.0, 0.0) if barrier is None else (barrier.k1, barrier.k2)
+        if table is None:
+            t_cols, t_point, t_dist = self._no_pairs, self._no_points, self._no_distances
+            t_influence = t_margin = 0.0
+        else:
+            t_cols, t_point, t_dist = table.ncols, table.point, table.distance
+            t_influence, t_margin = table.influence, table.margin
+        s, out = self.strict, self.layout
+        ok = fill_problem(
+            dyn.M, dyn.nle, dyn.q, dyn.dq, dyn.J_world, dyn.dJ_world, ctx.tau_prev, tau_imp,
+            dyn.M if task_metric is None else task_metric, weight, torque.tau_max, torque.step,
+            position.lo, position.hi, position.k1, position.k2, velocity.v, velocity.gain,
+            velocity.rate, self._joint_count, caps, obst, point, normal, dist, obs.velocity,
+            obs.acceleration, ctx.safety_margin, k1, k2, t_cols, t_point, t_dist, t_influence,
+            t_margin, s.H, s.g, s.C, s.l, s.u, s.l_box, s.u_box, self.rows_used, out,
+        )  # fmt: skip
+        if not ok:
+            n = sum(c.count(ctx) for c, _ in self._row_kinds)
+            raise ValueError(f"safety QP: {n} rows exceed the {self.n_rows} allotted")
+        self.filled()
+
+    def filled(self) -> None:
+        """Take the rows kernels.fill_problem wrote (its layout in `layout`) as this step's."""
+        out = self.layout
+        m_dist, m_table, r = int(out[0]), int(out[1]), int(out[2])
+        nv = self.nv
+        self._torque_rows = slice(0, nv)
+        self._distance_rows = slice(nv, nv + m_dist) if m_dist else slice(0, 0)
+        self._table_rows = slice(nv + m_dist, r) if m_table else slice(0, 0)
+        self.rows_used = r
 
     def objective(
         self, ctx: StepContext, tau_imp: np.ndarray, task_metric: np.ndarray | None = None
@@ -142,19 +202,23 @@ class SafetyQP:
         tau_imp: np.ndarray,
         task_metric: np.ndarray | None = None,
         infeasible: bool = False,
+        filled: bool = False,
     ) -> QPSolution:
         """Closest safe torque to `tau_imp`. `ok`: every row held; `relaxed`: the barriers gave
         way (by `slack`); neither: the hard rows disagree or ProxSuite failed, and `braked` says
         whether the braking QP answered (else the caller brakes by clipping).
         infeasible: fault injection, the last two rows made contradictory (ddq_0 >= 1 and
-        ddq_0 <= -1) and hard, so that ProxSuite really meets a problem it cannot solve."""
-        self.assemble(ctx)
+        ddq_0 <= -1) and hard, so that ProxSuite really meets a problem it cannot solve.
+        filled: the problem is already in the strict QP's arrays (`fill`, or
+        controller.step_arithmetic)."""
+        if not filled:
+            self.fill(ctx, tau_imp, task_metric)
         if infeasible:
             self.C[-2:] = 0.0
             self.C[-2:, 0] = 1.0
             self.l[-2:], self.u[-2:] = (1.0, -INF), (INF, -1.0)
-            self._rows_used = self.n_rows  # the next assemble frees these rows again
-        H, g = self.objective(ctx, tau_imp, task_metric)
+            self.rows_used = self.n_rows  # the next assemble frees these rows again
+        H, g = self.strict.H, self.strict.g
         dyn = ctx.dyn
         status, iterations = "", 0
         if not self._episode:
@@ -215,3 +279,23 @@ class SafetyQP:
         g = dyn.M @ (self.brake_damping * dyn.dq)  # -H ddq_b with H = M, ddq_b = -c dq
         ok, ddq, _ = self.brake.solve(dyn.M, g, C, lo, hi, self.l_box, self.u_box, slice(0, 0))
         return ok, ddq
+
+
+Fused = tuple[TorqueLimit, JointPositionLimit, JointVelocityLimit, ObstacleDistance | None,
+              TableClearance | None]  # fmt: skip
+
+
+def _controller_set(constraints: Sequence[object]) -> Fused | None:
+    """The controller's own constraints, if `constraints` is that list in that order (torque
+    window, joint-limit and velocity barriers, then the obstacle and the table barrier, each
+    optional): what kernels.fill_problem fills in one call. None for any other list."""
+    kinds = [type(c) for c in constraints]
+    head = [TorqueLimit, JointPositionLimit, JointVelocityLimit]
+    if kinds[:3] != head:
+        return None
+    rest = list(constraints[3:])
+    distance = rest.pop(0) if rest and type(rest[0]) is ObstacleDistance else None
+    table = rest.pop(0) if rest and type(rest[0]) is TableClearance else None
+    if rest:
+        return None
+    return (constraints[0], constraints[1], constraints[2], distance, table)  # type: ignore[return-value]

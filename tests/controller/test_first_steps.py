@@ -17,7 +17,7 @@ PROBE = textwrap.dedent(
     import json, time
     import numpy as np
     from numba.core.registry import CPUDispatcher
-    import controller.kernels, controller.spline_kernels
+    import controller.kernels, controller.spline_kernels, controller.step_arithmetic
     from controller.controller import CartesianController
     from geometry.spheres import Spheres
     from controller.pose_path import PosePath
@@ -27,7 +27,7 @@ PROBE = textwrap.dedent(
 
     def signatures():
         out = {}
-        for mod in (controller.kernels, controller.spline_kernels):
+        for mod in (controller.kernels, controller.spline_kernels, controller.step_arithmetic):
             for name, f in vars(mod).items():
                 if isinstance(f, CPUDispatcher):
                     out[f"{mod.__name__}.{name}"] = len(f.signatures)
