@@ -48,13 +48,15 @@ def arm_step(J_tcp, M, nle, q, dq, p, R, p_d, quat_d, v_d, w_d, a_d, al_d, K, ze
              table_caps, table_height, table_point, table_dist, J, dJ, tau_prev, weight,
              tau_max, torque_step, pos_lo, pos_hi, pos_k1, pos_k2, vel, vel_gain, torque_rate,
              joint_count, v_obs, a_obs, margin, k1, k2, table_ncols, table_influence,
-             table_margin, H, g, C, lo, hi, l_box, u_box, rows_used, layout):  # fmt: skip
+             table_margin, H, g, C, lo, hi, l_box, u_box, rows_used, layout,
+             distance_rows):  # fmt: skip
     """impedance_step, capsule_ends, near_pairs, table_distances and fill_problem in turn (their
     arguments, in their order). Returns (status, tau_imp, a, b, capsule rotations, capsule,
     obstacle, distance, link point, normal, smallest distance, smallest table distance); the
-    QP is filled (layout: fill_problem's) only with status FILLED. The pairs are those inside
-    `influence`, except with status OVERLAP: then the broad phase's as they are (the closest
-    pair kept for the clearance), for python-fcl to finish."""
+    QP is filled (layout: fill_problem's) only with status FILLED, with the pairs' barrier rows
+    only if `distance_rows` (else the pairs are measured, not constrained). The pairs are
+    those inside `influence`, except with status OVERLAP: then the broad phase's as they are
+    (the closest pair kept for the clearance), for python-fcl to finish."""
     tau = impedance_step(J_tcp, M, nle, q, dq, p, R, p_d, quat_d, v_d, w_d, a_d, al_d, K, zeta,
                          Kn, Dn, posture, damping, error, task_metric)  # fmt: skip
     a, b, rot = capsule_ends(frames, frame_ids, a_local, b_local, local_rot)
@@ -80,11 +82,13 @@ def arm_step(J_tcp, M, nle, q, dq, p, R, p_d, quat_d, v_d, w_d, a_d, al_d, K, ze
             m += 1
         caps, obst, dist, point, normal = caps[:m], obst[:m], dist[:m], point[:m], normal[:m]
         status = FILLED if all_finite(tau) else NOT_FINITE
+    r = caps.shape[0] if distance_rows else 0
     if status == FILLED and not fill_problem(
         M, nle, q, dq, J, dJ, tau_prev, tau, task_metric, weight, tau_max, torque_step, pos_lo,
-        pos_hi, pos_k1, pos_k2, vel, vel_gain, torque_rate, joint_count, caps, obst, point,
-        normal, dist, v_obs, a_obs, margin, k1, k2, table_ncols, table_point, table_dist,
-        table_influence, table_margin, H, g, C, lo, hi, l_box, u_box, rows_used, layout,
+        pos_hi, pos_k1, pos_k2, vel, vel_gain, torque_rate, joint_count, caps[:r], obst[:r],
+        point[:r], normal[:r], dist[:r], v_obs, a_obs, margin, k1, k2, table_ncols, table_point,
+        table_dist, table_influence, table_margin, H, g, C, lo, hi, l_box, u_box, rows_used,
+        layout,
     ):  # fmt: skip
         status = TOO_MANY
     return status, tau, a, b, rot, caps, obst, dist, point, normal, smallest, table_min
@@ -128,7 +132,8 @@ class StepArithmetic:
             self.table_margin = table.margin
         barrier = distance if distance is not None else table
         self.k1, self.k2 = (0.0, 0.0) if barrier is None else (barrier.k1, barrier.k2)
-        self.joint_count = no_ints if distance is None else distances.joint_count
+        self.distance_rows = distance is not None
+        self.joint_count = distances.joint_count
         self.weight = qp.task_weight
         self._out = self._outputs()
 
@@ -166,7 +171,7 @@ class StepArithmetic:
             ps.k2, vl.v, vl.gain, vl.rate, self.joint_count, obstacles.velocity,
             obstacles.acceleration, margin, self.k1, self.k2, self.table_ncols,
             self.table_influence, self.table_margin, H, g, C, lo, hi, l_box, u_box,
-            self.qp.rows_used, layout,
+            self.qp.rows_used, layout, self.distance_rows,
         )  # fmt: skip
 
     def run(self, dyn: RobotDynamics, cmd: CartesianCommand, obstacles: Spheres,

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+import pytest
 
 from controller.constraints import (
     JointPositionLimit,
@@ -27,12 +28,12 @@ from geometry.spheres import Spheres
 QP_ARRAYS = ("H", "g", "C", "l", "u", "l_box", "u_box")
 
 
-def _parts(panda, cfg):
+def _parts(panda, cfg, distance: bool = True):
     dyn = RobotDynamics(panda)
     ld = LinkDistances(panda, cfg.capsules)
     table = TableClearance(cfg.qp, ld, cfg.qp.table_height)
     cons = [TorqueLimit(cfg), JointPositionLimit(cfg), JointVelocityLimit(cfg),
-            ObstacleDistance(cfg.qp, ld), table]  # fmt: skip
+            *([ObstacleDistance(cfg.qp, ld)] if distance else []), table]  # fmt: skip
     qp = SafetyQP(7, 7 + cfg.qp.max_distance_rows + table.n_rows, cfg.qp, cons)
     return dyn, ld, table, qp
 
@@ -80,12 +81,14 @@ def test_fill_problem_equals_the_constraints_filled_one_by_one(panda, robot_cfg)
     assert len(rows_seen) > 5  # rows came and went
 
 
-def test_arm_step_equals_its_parts(panda, robot_cfg):
+@pytest.mark.parametrize("distance", [True, False])
+def test_arm_step_equals_its_parts(panda, robot_cfg, distance):
     """StepArithmetic.run against ImpedanceLaw.torque, LinkDistances.place and compute,
-    TableClearance.update and SafetyQP.fill, with no spheres, spheres apart and overlapping."""
+    TableClearance.update and SafetyQP.fill, with no spheres, spheres apart and overlapping;
+    with the obstacle barrier and without it (the pairs measured, not constrained)."""
     rng = np.random.default_rng(4)
-    dyn, ld, _, qp = _parts(panda, robot_cfg)
-    _, ld_ref, table_ref, qp_ref = _parts(panda, robot_cfg)
+    dyn, ld, _, qp = _parts(panda, robot_cfg, distance)
+    _, ld_ref, table_ref, qp_ref = _parts(panda, robot_cfg, distance)
     imp, imp_ref = ImpedanceLaw(robot_cfg.impedance), ImpedanceLaw(robot_cfg.impedance)
     arithmetic = StepArithmetic(imp, ld, qp, robot_cfg.qp)
     arithmetic.warm_up(dyn)
