@@ -334,7 +334,7 @@ class Replanner:
         p[fading], q[fading] = cross_fade(ahead, p[fading], q[fading],
                                           geo.arc_length[fading], blend)  # fmt: skip
         new = self._path_from(np.vstack([shared[:-1, :3], p]), np.vstack([shared[:-1, 3:], q]),
-                              geo, len(shared) - 1 + int(np.count_nonzero(fading)),
+                              geo, len(shared) - 1,
                               path.tangent(s))  # fmt: skip
         if new is not None:
             self._record(t0)
@@ -403,10 +403,12 @@ class Replanner:
         dense: int = 0,
         start_tangent: np.ndarray | None = None,
     ) -> PosePath | None:
-        """The controller's path through the first `dense` samples (the shared part and the
-        cross-fade of a re-plan, where the path turns from the old way to the new one) and then
-        the samples at least `spacing` apart (scaled arc length; the last one always): plenty
-        for a C2 spline, at a fraction of the cost of all of them; None if not finite.
+        """The controller's path through the first `dense` samples (the shared part of a
+        re-plan: the tracked path's own poses) and then the samples at least `spacing` apart
+        (scaled arc length; the last one always): plenty for a C2 spline, at a fraction of the
+        cost of all of them; None if not finite. The decoded samples are never all taken: 0.3-2
+        mm apart and wobbling by a few mrad, a spline through each of them bent with every
+        wobble, and its curvature held the command to 1.5-4 cm/s (docs/benchmarks.md).
         `start_tangent`: the tracked path's dX/ds at the first sample (a re-plan): the new path
         leaves it in the same direction at the same rate, so the command's velocity does not
         jump when it is switched in (with a free end it did: 8% of the speed in one step)."""

@@ -303,3 +303,26 @@ def test_a_sphere_faster_than_plan_speed_is_left_to_the_safety_filter(grasp):
     assert new is not None and rp.path is new
     every = Replanner(planner, goal, limits)
     assert len(every.spheres(moving(100.0 * top))) == 1
+
+
+def test_a_replan_is_fitted_through_the_decoded_samples_spacing_apart(grasp):
+    """Past the shared part (the tracked path's own poses, 5 mm apart) a re-plan's spline has
+    its knots at least about `spacing` apart: the decoded samples, 0.3-2 mm apart and wobbling
+    by a few mrad, are thinned in the cross-fade as elsewhere (fitted through each of them,
+    the spline bent with every wobble and held the command to a few cm/s)."""
+    planner, start, goal, limits = grasp
+    st = ReplanSettings(inflate=0.05)
+    rp = Replanner(planner, goal, limits, st)
+    first = rp.first_path(start, Spheres.empty())
+    ahead = pose(first, 0.7 * first.length)[:3]
+    side = np.cross(first.evaluate(0.7 * first.length, 1.0)[2], [0.0, 0.0, 1.0])
+    beside = obstacle(ahead + 0.03 * side / np.linalg.norm(side))
+    for share in (0.1, 0.2, 0.3):
+        s_now = share * first.length
+        shared = rp.join_at(s_now, 0.1) - s_now
+        new = rp.replan(s_now, 0.1, beside)
+        assert new is not None
+        knots = np.asarray(new._brk_array)
+        past = np.diff(knots[knots > shared + 1e-9])
+        assert len(past) > 10 and past.min() > 0.25 * st.spacing, (share, past.min())
+        rp.path = first
