@@ -13,7 +13,6 @@ from controller.quaternion import matrix_to_quat
 from controller.robot_model import RobotModel
 from geometry.pose import Pose, pose
 
-LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 SE3_BYTES = 96  # one placement in Pinocchio's vector: the rotation (column-major), then translation
 
 

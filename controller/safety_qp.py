@@ -102,8 +102,15 @@ class SafetyQP:
         self._no_pairs = np.zeros(0, dtype=np.int64)
         self._no_points = np.zeros((0, 3))
         self._no_distances = np.zeros(0)
-        distance = None if self.fused is None else self.fused[3]
+        distance, table = (None, None) if self.fused is None else self.fused[3:]
         self._joint_count = self._no_pairs if distance is None else distance.distances.joint_count
+        barrier = distance if distance is not None else table
+        # fill_problem's barrier gains and table arguments (ncols, points, distances,
+        # influence, margin), the same every step
+        self.barrier_gains = (0.0, 0.0) if barrier is None else (barrier.k1, barrier.k2)
+        self.table_fill = ((self._no_pairs, self._no_points, self._no_distances, 0.0, 0.0)
+                           if table is None else (table.ncols, table.point, table.distance,
+                                                  table.influence, table.margin))  # fmt: skip
 
     def assemble(self, ctx: StepContext) -> None:
         """Fill C, l, u, l_box, u_box from the constraints (too many rows is an error)."""
@@ -140,7 +147,7 @@ class SafetyQP:
             self.assemble(ctx)
             self.objective(ctx, tau_imp, task_metric)
             return
-        torque, position, velocity, distance, table = self.fused
+        torque, position, velocity, distance, _ = self.fused
         dyn, pairs, obs = ctx.dyn, ctx.pairs, ctx.obstacles
         weight = 0.0 if task_metric is None else self.task_weight
         if pairs is None or distance is None or len(pairs.distance) == 0:
@@ -150,14 +157,8 @@ class SafetyQP:
         else:
             caps, obst, point = pairs.capsule, pairs.obstacle, pairs.link_point
             normal, dist = pairs.normal, pairs.distance
-        barrier = distance if distance is not None else table
-        k1, k2 = (0.0, 0.0) if barrier is None else (barrier.k1, barrier.k2)
-        if table is None:
-            t_cols, t_point, t_dist = self._no_pairs, self._no_points, self._no_distances
-            t_influence = t_margin = 0.0
-        else:
-            t_cols, t_point, t_dist = table.ncols, table.point, table.distance
-            t_influence, t_margin = table.influence, table.margin
+        k1, k2 = self.barrier_gains
+        t_cols, t_point, t_dist, t_influence, t_margin = self.table_fill
         s, out = self.strict, self.layout
         ok = fill_problem(
             dyn.M, dyn.nle, dyn.q, dyn.dq, dyn.J_world, dyn.dJ_world, ctx.tau_prev, tau_imp,

@@ -119,19 +119,12 @@ class StepArithmetic:
         n_caps = len(distances.radius)
         per = cfg.max_pairs_per_obstacle
         self.per_obstacle = n_caps if per is None else per
-        self.table = table
-        no_ints, no_points = np.zeros(0, dtype=np.int64), np.zeros((0, 3))
-        if table is None:
-            self.table_caps = self.table_ncols = no_ints
-            self.table_point, self.table_dist = no_points, np.zeros(0)
-            self.table_height = self.table_influence = self.table_margin = 0.0
-        else:
-            self.table_caps, self.table_ncols = table.capsules, table.ncols
-            self.table_point, self.table_dist = table.point, table.distance
-            self.table_height, self.table_influence = table.height, table.influence
-            self.table_margin = table.margin
-        barrier = distance if distance is not None else table
-        self.k1, self.k2 = (0.0, 0.0) if barrier is None else (barrier.k1, barrier.k2)
+        # the table's rows as the QP fills them, and which capsules it measures, how high
+        (self.table_ncols, self.table_point, self.table_dist, self.table_influence,
+         self.table_margin) = qp.table_fill  # fmt: skip
+        self.table_caps = self.table_ncols if table is None else table.capsules
+        self.table_height = 0.0 if table is None else table.height
+        self.k1, self.k2 = qp.barrier_gains
         self.distance_rows = distance is not None
         self.joint_count = distances.joint_count
         self.weight = qp.task_weight
