@@ -51,6 +51,7 @@ def skill_world(skill: str):
     from model.checkpoint import load_checkpoint
     from model.config_io import ConfigError
     from model.dataset import load_dataset
+    from model.manifold_tolerance import ManifoldTolerance
     from planner.geodesic import GeodesicPlanner
     from planner.latent_graph import LatentGraph
     from planner.numpy_vae import NumpyVAE
@@ -59,11 +60,16 @@ def skill_world(skill: str):
     if not model_file.exists():
         shipped = sorted(p.stem for p in PRETRAINED_DIR.glob("*.pt"))
         raise ConfigError(f"--skill: no shipped skill {skill!r} (have {shipped})")
-    model, spec, _ = load_checkpoint(model_file)
+    model, spec, report = load_checkpoint(model_file)
     if (spec.position_dim, spec.orientation_dim) != (3, 4):
         raise ConfigError(f"--skill: {skill!r} is not a robot skill (3-D positions)")
+    try:
+        tolerance = ManifoldTolerance.of(report, model)
+    except ValueError as exc:
+        raise ConfigError(f"{model_file}: {exc}") from None
     vae = NumpyVAE(model)
     planner = GeodesicPlanner(vae, LatentGraph(vae), samples=PATH_SAMPLES,
+                              off_manifold=tolerance.warn,
                               mirror=LatentGraph(vae, half=-1))  # fmt: skip
     cfg = load_robot_config(None)
     seed = spec.demos.get("ik_seed") if isinstance(spec.demos, dict) else None

@@ -304,6 +304,7 @@ def run_controller_main() -> None:
 COMMANDS = {
     "run": "run a scenario on the simulated Panda (same as run-controller)",
     "demos": "record a skill's demonstrations (geoskill demos --skill NAME --out FILE.npz)",
+    "import": "turn recorded demos into a dataset (geoskill import DEMOS.csv|BAG --out FILE.npz)",
     "train": "train a skill's VAE (geoskill train --skill NAME --out MODEL.pt)",
     "plot": "draw the latent space of a model (geoskill plot --model MODEL.pt --out FIG.png)",
     "geodesic": "plan a geodesic between two poses (geoskill geodesic --model M.pt --start ...)",
@@ -381,6 +382,10 @@ def geoskill(argv: list[str] | None = None) -> int:
         from app.demos_cli import demos_main
 
         return demos_main(rest)
+    if command == "import":
+        from app.import_cli import import_main
+
+        return import_main(rest)
     if command == "campaign":
         from app.campaign_cli import campaign_main
 

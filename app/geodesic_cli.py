@@ -95,6 +95,7 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     args = p.parse_args(attach_values(list(sys.argv[1:] if argv is None else argv), pose_options))
     prog = "geoskill geodesic"
     from model.checkpoint import CheckpointError, load_checkpoint
+    from model.manifold_tolerance import ManifoldTolerance
 
     try:
         if why := output_problem("--out", args.out, ".npz"):
@@ -111,13 +112,17 @@ def geodesic_main(argv: list[str] | None = None) -> int:
             raise ArgumentError(
                 f"--samples: must be between 2 and {MAX_SAMPLES} (got {args.samples})"
             )
-        model, skill, _ = load_checkpoint(args.model)
+        model, skill, report = load_checkpoint(args.model)
+        try:
+            tolerance = ManifoldTolerance.of(report, model)
+        except ValueError as exc:
+            raise CheckpointError(f"{args.model}: {exc}") from None
         P, Q = model.position_dim, model.orientation_dim
         start = _pose("--start", args.start, P, Q)
         goal = _pose("--goal", args.goal, P, Q)
         via = [_pose("--via", v, P, Q) for v in args.via]
         spheres, eta = _spheres(args.obstacle, P)
-        vae = _on_manifold(model, [("--start", start), ("--goal", goal),
+        vae = _on_manifold(model, tolerance, [("--start", start), ("--goal", goal),
                                    *(("--via", v) for v in via)])  # fmt: skip
     except (ArgumentError, CheckpointError) as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
@@ -127,6 +132,7 @@ def geodesic_main(argv: list[str] | None = None) -> int:
 
     refine = {} if args.refine is None else {"refine_iterations": args.refine}
     planner = GeodesicPlanner(vae, LatentGraph(vae, size=args.grid), samples=args.samples,
+                              off_manifold=tolerance.warn,
                               mirror=LatentGraph(vae, size=args.grid, half=-1),
                               **refine)  # fmt: skip
     planner.set_obstacles(spheres, eta, hard=args.hard, clearance=args.clearance)
@@ -151,14 +157,14 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _on_manifold(model, poses: list[tuple[str, np.ndarray]]):
+def _on_manifold(model, tolerance, poses: list[tuple[str, np.ndarray]]):
     """The model's NumpyVAE, once no pose is far off its learned manifold (ArgumentError)."""
     from app.pose_checks import manifold_problem
     from planner.numpy_vae import NumpyVAE
 
     vae = NumpyVAE(model)
     for arg, pose in poses:
-        if (why := manifold_problem(vae, pose)) is not None:
+        if (why := manifold_problem(vae, tolerance, pose)) is not None:
             raise ArgumentError(f"{arg}: {why}")
     return vae
 

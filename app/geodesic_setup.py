@@ -12,6 +12,7 @@ from app.pose_checks import manifold_problem
 from model.checkpoint import CheckpointError, load_checkpoint
 from model.config_io import ConfigError
 from model.dataset import DemoDataset, load_dataset
+from model.manifold_tolerance import ManifoldTolerance
 from planner.geodesic import GeodesicPlanner
 from planner.graph_search import warm_up
 from planner.latent_graph import LatentGraph
@@ -57,8 +58,9 @@ def skill_planner(sc: Scenario, source: str) -> SkillPlanner:
         shipped = sorted(p.stem for p in PRETRAINED_DIR.glob("*.pt"))
         raise ConfigError(f"{source}: skill: no shipped skill {sc.skill!r} (have {shipped})")
     try:
-        model, skill, _ = load_checkpoint(model_file)
-    except CheckpointError as exc:
+        model, skill, report = load_checkpoint(model_file)
+        tolerance = ManifoldTolerance.of(report, model)
+    except (CheckpointError, ValueError) as exc:
         raise ConfigError(f"{source}: skill: {exc}") from None
     if (skill.position_dim, skill.orientation_dim) != (3, 4):
         raise ConfigError(f"{source}: skill: {sc.skill!r} is not a robot skill (3-D positions)")
@@ -67,10 +69,11 @@ def skill_planner(sc: Scenario, source: str) -> SkillPlanner:
     goal = resolve_pose(sc.path.goal, ds, f"{source}: path.goal")
     vae = NumpyVAE(model)
     for end, pose in (("start", start), ("goal", goal)):
-        if (why := manifold_problem(vae, pose)) is not None:
+        if (why := manifold_problem(vae, tolerance, pose)) is not None:
             raise ConfigError(f"{source}: path.{end}: {why}")
     warm_up()
     planner = GeodesicPlanner(vae, LatentGraph(vae), samples=PATH_SAMPLES,
+                              off_manifold=tolerance.warn,
                               mirror=LatentGraph(vae, half=-1),
                               refine_iterations=sc.path.refine_iterations)  # fmt: skip
     seed = skill.demos.get("ik_seed") if isinstance(skill.demos, dict) else None

@@ -6,7 +6,8 @@ any one of them can be drawn again without the others. What is drawn:
 - start (`start_kind`): a demonstration's first pose (1/3), a pose between two demonstrations'
   starts (1/3: positions interpolated, orientations slerped, at u in [0.25, 0.75]) or a pose off
   the demonstrations (1/3: a demo's start moved 2-6 cm and turned up to 10 degrees) that the
-  model still reconstructs within the planner's own off-manifold warning (20 mm, 10 degrees);
+  model still reconstructs within the planner's own off-manifold warning (twice the skill's
+  training reconstruction errors at their 95th percentile: model.manifold_tolerance);
   every start must be reachable by IK within the joint limits;
 - goal: a demonstration's last pose (grasp) or a group's last pose (pour: the start near group
   i's can and the goal group j's pour, (i, j) = the k-th of the 9 pairs, so any 9 consecutive
@@ -40,6 +41,7 @@ from controller.robot_config import RobotConfig
 from controller.robot_model import RobotModel
 from geometry.spheres import Spheres
 from model.dataset import DemoDataset
+from model.manifold_tolerance import pose_errors
 from planner.geodesic import GeodesicPlanner
 
 MOTIONS = ("static", "linear", "circle", "oscillate", "wander")
@@ -145,13 +147,9 @@ def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _reconstructs(world: SkillWorld, pose: np.ndarray) -> bool:
     """Whether the model reconstructs `pose` within the planner's off-manifold warning."""
-    vae, pl = world.planner.vae, world.planner
-    x = np.stack([pose[:3], pose[:3]])
-    q = np.stack([pose[3:], -pose[3:]])
-    d = vae.decode(vae.encode(x, q))
-    err_m = np.linalg.norm(d.mu - x, axis=1)
-    err_deg = np.degrees(2 * np.arccos(np.minimum(1.0, np.abs(np.sum(d.m * q, axis=1)))))
-    return bool(np.any((err_m <= pl.off_manifold_m) & (err_deg <= pl.off_manifold_deg)))
+    lim = world.planner.off_manifold
+    err, deg = pose_errors(world.planner.vae, np.stack([pose, np.r_[pose[:3], -pose[3:]]]))
+    return any(not lim.exceeded(e, d) for e, d in zip(err.tolist(), deg.tolist(), strict=True))
 
 
 def _draw_start(world: SkillWorld, rng: np.random.Generator, group: int | None) -> dict:

@@ -1,8 +1,11 @@
 """The demonstration dataset format (docs/design.md section 2) and its checked load/save.
 
 `.npz` keys: `position` (N,P) float, `orientation` (N,Q) unit rows, `demo` (N,) int demo index,
-`time` (N,) seconds from each demo's start, optional `group` (N,) int (mode of a multi-mode task).
-P=3, Q=4 (w,x,y,z) for the robot; P=2, Q=3 for the toy. Quaternion signs are kept as recorded.
+`time` (N,) seconds from each demo's start, optional `group` (N,) int (mode of a multi-mode task),
+optional `position_unit` (a string: "m", the default, "cm" or "mm"). P=3, Q=4 (w,x,y,z) for the
+robot; P=2, Q=3 for the toy. Quaternion signs are kept as recorded. Positions are metres once
+loaded (SI everywhere): a file in centimetres or millimetres is converted as it is read, so it
+trains and plans exactly as the same data written in metres.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from model.atomic_file import atomic_target
 
 REQUIRED = ("position", "orientation", "demo", "time")
 UNIT_TOL = 1e-3
+UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}  # a position unit and its length in metres
 
 
 class DatasetError(ValueError):
@@ -80,8 +84,20 @@ def _read_array(f, key: str, integer: bool, source: Path) -> np.ndarray:
     return a.astype(np.int64)
 
 
+def _read_unit(f, source: Path) -> float:
+    """The length in metres of the file's `position_unit` (1 without one)."""
+    if "position_unit" not in f.files:
+        return 1.0
+    a = np.asarray(f["position_unit"])
+    unit = str(a.item()) if a.ndim == 0 and a.dtype.kind in "US" else None
+    if unit not in UNITS:
+        shown = unit if unit is not None else f"an array of dtype {a.dtype}"
+        raise DatasetError(f"{source}: position_unit: {shown!r} is not one of {', '.join(UNITS)}")
+    return UNITS[unit]
+
+
 def load_dataset(path: Path | str) -> DemoDataset:
-    """Read and check a dataset file."""
+    """Read and check a dataset file; positions in metres (the file's `position_unit`)."""
     path = Path(path)
     try:
         with np.load(path, allow_pickle=False) as f:
@@ -91,7 +107,7 @@ def load_dataset(path: Path | str) -> DemoDataset:
             if missing:
                 raise DatasetError(f"{path}: {missing[0]}: missing key")
             ds = DemoDataset(
-                position=_read_array(f, "position", False, path),
+                position=_read_array(f, "position", False, path) * _read_unit(f, path),
                 orientation=_read_array(f, "orientation", False, path),
                 demo=_read_array(f, "demo", True, path),
                 time=_read_array(f, "time", False, path),
@@ -107,12 +123,13 @@ def load_dataset(path: Path | str) -> DemoDataset:
 
 
 def save_dataset(path: Path | str, ds: DemoDataset) -> None:
-    """Write atomically (temporary file, then rename): never a half-written dataset."""
+    """Write atomically (temporary file, then rename): never a half-written dataset. Positions
+    are written in metres (`position_unit` "m")."""
     path = Path(path)
     ds.validate(str(path))
     arrays = {
         "position": ds.position, "orientation": ds.orientation,
-        "demo": ds.demo.astype(np.int64), "time": ds.time,
+        "demo": ds.demo.astype(np.int64), "time": ds.time, "position_unit": np.array("m"),
     }  # fmt: skip
     if ds.group is not None:
         arrays["group"] = ds.group.astype(np.int64)

@@ -23,6 +23,7 @@ from itertools import pairwise
 import numpy as np
 
 from geometry.spheres import Spheres
+from model.manifold_tolerance import Limits, format_length, pose_errors
 from planner.ambient import etas
 from planner.curve_length import pair_lengths, segment_lengths
 from planner.graph_search import astar
@@ -77,15 +78,16 @@ class GeodesicPlanner:
         vae: NumpyVAE,
         graph: LatentGraph,
         samples: int = 200,
-        off_manifold_m: float = 0.02,
-        off_manifold_deg: float = 10.0,
+        off_manifold: Limits | None = None,
         mirror: LatentGraph | None = None,
         refine_iterations: int = REFINE_ITERATIONS,
     ) -> None:
         """mirror: a graph over the other half-plane (LatentGraph(..., half=-1)); then every
         query is searched in both and the shorter is kept (the q and -q clusters are the same
         poses, but their decodings differ). refine_iterations: steps of the refinement of the
-        smoothed curve into a discrete geodesic (planner.curve_refine; 0: none)."""
+        smoothed curve into a discrete geodesic (planner.curve_refine; 0: none). off_manifold:
+        the reconstruction errors beyond which a pose gets a warning (the skill's
+        ManifoldTolerance.warn; None: no warnings)."""
         if samples < 2:
             raise ValueError(f"samples must be at least 2 (got {samples})")
         if refine_iterations < 0:
@@ -94,7 +96,7 @@ class GeodesicPlanner:
         self.vae, self.graph, self.samples = vae, graph, int(samples)
         self._graphs = (graph,) if mirror is None else (graph, mirror)
         self._g = graph  # the graph the current query works on
-        self.off_manifold_m, self.off_manifold_deg = off_manifold_m, off_manifold_deg
+        self.off_manifold = off_manifold
         # (spheres, eta, hard, clearance) of the queries
         self._obstacles: tuple = (None, 0.0, False, 0.0)
         self._stale = [False] * len(self._graphs)  # graphs not yet re-weighted for them
@@ -150,7 +152,7 @@ class GeodesicPlanner:
                  [(start, "start"), *((v, f"via {i}") for i, v in enumerate(via)),
                   (goal, "goal")]]  # fmt: skip
         codes = self._codes([p for p, _ in poses])
-        notes = self._off_manifold(poses, codes[:, 0]) if warn else []
+        notes = self._off_manifold(poses, codes[:, 0]) if warn and self.off_manifold else []
         best, unreachable = None, None
         order = sorted(self._graphs, key=lambda g: g.half != half)  # the preferred half first
         for g in order:  # search in each half-plane's graph, keep the shorter smoothed path
@@ -404,17 +406,14 @@ class GeodesicPlanner:
     def _off_manifold(self, poses, codes: np.ndarray) -> list[str]:
         """A warning for each pose whose reconstruction through the model (from its code, the
         encoder mean, decoded in one call for all) is poor."""
-        P = self.vae.position_dim
-        x, q = np.stack([p[:P] for p, _ in poses]), np.stack([p[P:] for p, _ in poses])
-        d = self._decode(codes)
-        err_m = np.linalg.norm(d.mu - x, axis=1)
-        c = np.minimum(1.0, np.abs(np.sum(d.m * q, axis=1)))
-        err_deg = np.degrees((2.0 if q.shape[1] == 4 else 1.0) * np.arccos(c))
+        err_m, err_deg = pose_errors(self.vae, np.stack([p for p, _ in poses]), codes)
+        lim = self.off_manifold
         return [
-            f"{name}: off the learned manifold (reconstruction error {1e3 * e_m:.0f} mm, "
-            f"{e_deg:.1f} deg); the geodesic starts from its nearest learned pose"
+            f"{name}: off the learned manifold (reconstruction error {format_length(e_m)}, "
+            f"{e_deg:.1f} deg; the skill's warning: {lim.describe()}); the geodesic starts from "
+            "its nearest learned pose"
             for (_, name), e_m, e_deg in zip(poses, err_m, err_deg, strict=True)
-            if e_m > self.off_manifold_m or e_deg > self.off_manifold_deg
+            if lim.exceeded(e_m, e_deg)
         ]
 
 

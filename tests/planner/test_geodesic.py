@@ -9,7 +9,9 @@ import itertools
 import numpy as np
 import pytest
 
+from model.checkpoint import load_checkpoint
 from model.dataset import load_dataset
+from model.manifold_tolerance import ManifoldTolerance
 from planner.curve_length import segment_lengths
 from planner.geodesic import NO_LONGER, GeodesicPlanner, PlanningError
 from tests.planner.conftest import PRETRAINED
@@ -18,7 +20,9 @@ from tests.planner.metric_spheres import metric
 
 @pytest.fixture(scope="module")
 def planner(pour_graph) -> GeodesicPlanner:
-    return GeodesicPlanner(pour_graph.vae, pour_graph, samples=200)
+    model, _, report = load_checkpoint(PRETRAINED / "pour.pt")
+    warn = ManifoldTolerance.of(report, model).warn
+    return GeodesicPlanner(pour_graph.vae, pour_graph, samples=200, off_manifold=warn)
 
 
 @pytest.fixture(scope="module")
@@ -87,6 +91,8 @@ def test_off_manifold_pose_gets_a_warning(planner, demos):
     far[:3] += [0.0, 0.0, 0.5]  # half a metre above every demonstration
     geo = planner.plan(far, demos[0][-1])
     assert len(geo.warnings) == 1 and "start: off the learned manifold" in geo.warnings[0]
+    near = planner.plan(demos[0][0], demos[0][-1])  # a demonstration's own ends: no warning
+    assert near.warnings == ()
 
 
 @pytest.mark.parametrize(
