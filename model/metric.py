@@ -23,13 +23,15 @@ from torch import Tensor
 from torch.func import jacfwd, vmap
 
 from geometry.spheres import Spheres
+from model.obstacle_width import AMBIENT_WIDTH
 from model.vae import GeoVAE
 
 
 def ambient_factor(x: Tensor, spheres: Spheres | None = None,
                    eta: float | np.ndarray = 0.0) -> Tensor:  # fmt: skip
-    """a(x) with M_X(x) = a(x) I: 1 + sum_i eta_i exp(-|x - o_i|^2 / (2 r_i^2)); x (..., P), the
-    spheres' centres o_i and radii r_i, each with its eta_i (one eta for all, or one each)."""
+    """a(x) with M_X(x) = a(x) I: 1 + sum_i eta_i exp(-|x - o_i|^2 / (2 w_i^2)) (paper eq. 14),
+    w_i = AMBIENT_WIDTH r_i; x (..., P), the spheres' centres o_i and radii r_i, each with its
+    eta_i (one eta for all, or one each)."""
     if spheres is None or len(spheres) == 0:
         return torch.ones(x.shape[:-1], dtype=x.dtype)
     c = torch.as_tensor(np.asarray(spheres.position), dtype=x.dtype)
@@ -37,7 +39,7 @@ def ambient_factor(x: Tensor, spheres: Spheres | None = None,
     e = torch.as_tensor(np.broadcast_to(np.asarray(eta, dtype=float), (len(spheres),)).copy(),
                         dtype=x.dtype)  # fmt: skip
     d2 = ((x[..., None, :] - c) ** 2).sum(-1)
-    return 1.0 + (e * torch.exp(-0.5 * d2 / r**2)).sum(-1)
+    return 1.0 + (e * torch.exp(-0.5 * d2 / (AMBIENT_WIDTH * r) ** 2)).sum(-1)
 
 
 def _embedding(model: GeoVAE):

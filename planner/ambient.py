@@ -1,6 +1,8 @@
 """Spherical obstacles as an ambient metric on positions (paper Sec. IV-B, docs/design.md 3):
 
-    M_X(x) = a(x) I,   a(x) = 1 + sum_i eta_i exp(-|x - o_i|^2 / (2 r_i^2)).
+    M_X(x) = a(x) I,   a(x) = 1 + sum_i eta_i exp(-|x - o_i|^2 / (2 w_i^2)),   w_i = W r_i,
+
+W = model.obstacle_width.AMBIENT_WIDTH: the sphere's surface is 3 bump widths out.
 
 A soft constraint: eta scales how much longer a path through the obstacle becomes. The spheres
 are geometry.spheres.Spheres (their centres and radii; velocities play no part here), each with
@@ -17,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from geometry.spheres import Spheres
+from model.obstacle_width import AMBIENT_WIDTH
 
 # beyond this distance an obstacle changes an edge weight's ambient factor by less than this
 INFLUENCE_TOLERANCE = 1e-9
@@ -45,17 +48,18 @@ def check_spheres(spheres: Spheres, eta: np.ndarray, position_dim: int) -> None:
 
 def influence_radius(spheres: Spheres, eta: np.ndarray,
                      tolerance: float = INFLUENCE_TOLERANCE) -> list[float]:  # fmt: skip
-    """Each sphere's distance beyond which eta exp(-d^2 / 2r^2) < tolerance."""
-    return [0.0 if e <= tolerance else r * math.sqrt(2.0 * math.log(e / tolerance))
+    """Each sphere's distance beyond which eta exp(-d^2 / 2w^2) < tolerance."""
+    return [0.0 if e <= tolerance else AMBIENT_WIDTH * r * math.sqrt(2.0 * math.log(e / tolerance))
             for r, e in zip(spheres.radius.tolist(), eta.tolist(), strict=True)]  # fmt: skip
 
 
 def sphere_arrays(
     spheres: Spheres, eta: np.ndarray, dim: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(centres (K, dim), scale -1 / (2 r^2) (K,), eta (K,)) of the spheres, for the kernels."""
+    """(centres (K, dim), scale -1 / (2 w^2) (K,), eta (K,)) of the spheres, for the kernels."""
     centres = np.array(spheres.position, dtype=float).reshape(-1, dim)
-    scale = np.array([-0.5 / r**2 for r in spheres.radius.tolist()], dtype=float)
+    scale = np.array([-0.5 / (AMBIENT_WIDTH * r) ** 2 for r in spheres.radius.tolist()],
+                     dtype=float)  # fmt: skip
     return centres, scale, np.array(eta, dtype=float)
 
 
@@ -78,5 +82,5 @@ def ambient_factor(x: np.ndarray, spheres: Spheres, eta: np.ndarray) -> np.ndarr
     a = np.ones(len(x))
     for c, r, e in zip(spheres.position, spheres.radius.tolist(), eta.tolist(), strict=True):
         d2 = ((x - c) ** 2).sum(-1)
-        a += e * np.exp(-0.5 * d2 / r**2)
+        a += e * np.exp(-0.5 * d2 / (AMBIENT_WIDTH * r) ** 2)
     return a

@@ -32,17 +32,15 @@ def test_a_worst_run_keeps_the_hard_limits(scenario):
 
 
 @pytest.mark.slow
-def test_a_detour_round_a_circling_sphere_is_given_up_once_the_sphere_has_gone(tmp_path):
+def test_a_detour_round_a_circling_sphere_is_given_up_once_the_sphere_has_gone():
     """grasp_s71_r0160 (tests/data/liveness/): a sphere circling at 0.17 m/s (within the
     guaranteed speed) near the goal. Planned round wherever the sphere was and kept while clear,
-    the detour (0.65 m for a 0.19 m way) left the arm crawling round it and it never came to the
-    goal; with keep-outs that go stale it arrives, and keeps the margin."""
+    the detour (0.65 m for a 0.19 m way, with the obstacle bump as wide as the sphere) left the
+    arm crawling round it and it never came to the goal; with keep-outs that go stale it
+    arrives, and keeps the margin. (With the narrower bump of model.obstacle_width the detour is
+    short enough that the arm arrives without the rule too.)"""
     scenario = Path(__file__).parents[1] / "data" / "liveness" / "grasp_s71_r0160.yaml"
     row = run_one(str(scenario), 160, None, None, GUARANTEED_SPEED)
     assert row["guaranteed"] and row["collisions"] == 0, row
     assert row["min_clearance_m"] >= row["safety_margin_m"] - UNSAFE_SLACK, row
     assert row["goal_arrived_s"] is not None, row
-    stale_never = tmp_path / "horizon_off.yaml"
-    stale_never.write_text(scenario.read_text().replace("type: geodesic",
-                                                        "type: geodesic\n  horizon: false"))
-    assert run_one(str(stale_never), 160, None, None, GUARANTEED_SPEED)["goal_arrived_s"] is None

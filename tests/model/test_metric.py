@@ -15,6 +15,7 @@ from model.metric import (
     magnification_factor,
     metric_jacobians,
 )
+from model.obstacle_width import AMBIENT_WIDTH
 
 
 def test_metric_symmetric_psd_on_the_latent_grid(toy_trained):
@@ -94,7 +95,8 @@ def test_obstacle_scales_only_the_position_part(toy_trained):
     obs = (Spheres.at_rest(x0[None].numpy(), r), eta)
     a = ambient_factor(J["mu_value"], *obs)
     d2 = ((J["mu_value"] - x0) ** 2).sum(-1)
-    assert torch.allclose(a, 1 + eta * torch.exp(-d2 / (2 * r**2)))
+    w = AMBIENT_WIDTH * r  # the bump's width (model.obstacle_width)
+    assert torch.allclose(a, 1 + eta * torch.exp(-d2 / (2 * w**2)))
     assert abs(a[0].item() - (1 + eta)) < 1e-12
     M_obs = induced_metric(model, z, *obs)
     assert torch.allclose(M_obs, a[:, None, None] * pos + ori, rtol=1e-10, atol=0)

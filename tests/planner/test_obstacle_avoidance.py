@@ -5,11 +5,12 @@ obstacle-free weights bit for bit."""
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 import pytest
 
 from model.dataset import load_dataset
-from planner.curve_length import segment_lengths
 from planner.geodesic import GeodesicPlanner, PlanningError
 from tests.planner.conftest import PRETRAINED
 from tests.planner.metric_spheres import metric
@@ -95,21 +96,49 @@ def test_spheres_on_the_path_are_kept_clear(setup, n):
         assert len(clear) >= len(cases) - 1
 
 
-def test_soft_metric_alone_makes_the_obstacle_expensive(setup):
-    """Without the hard cut the metric only makes the obstacle expensive (a soft constraint): the
-    planned path is shorter than the obstacle-free one under the obstacle's metric, but need not
-    clear it by r + 1 cm (the figures are printed)."""
-    planner, cases = setup
-    clear, ratio = [], []
-    for x, start, goal, free in cases:
-        (sphere,) = spheres_on_demo(x, free, 1)
-        planner.set_obstacles(*metric(sphere))
-        geo = planner.plan(start, goal)
-        free_cost = segment_lengths(planner.vae.decode(free.latent), *metric(sphere)).sum()
-        ratio.append(geo.length / free_cost)
-        clear.append(polyline_distance(geo.position, sphere[0]))
+# the soft metric alone (paper eq. 14): the cost scales a geodesic's distance to a sphere on the
+# demonstrated path is measured at, and the one from which it keeps r + 1 cm (docs/usage.md)
+SOFT_ETAS = (0.0, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7)
+SOFT_CLEAR_ETA = 1e7
+# m: a larger eta may find a path this much nearer (4 mm, measured, deep inside the sphere while
+# a small eta moves the path about in it)
+MONOTONE_SLACK = 0.005
+
+
+def soft_clearances(planner: GeodesicPlanner, x, start, goal, free) -> list[float]:
+    """The geodesic's smallest distance to a sphere on the demo's path, for each of SOFT_ETAS,
+    with the soft metric alone."""
+    (sphere,) = spheres_on_demo(x, free, 1)
+    out = []
+    for eta in SOFT_ETAS:
+        planner.set_obstacles(*metric((sphere[0], sphere[1], eta)))
+        out.append(polyline_distance(planner.plan(start, goal).position, sphere[0]))
     planner.set_obstacles()
-    print(
-        f"\nsoft metric only (eta {ETA}): clearance {np.round(1e3 * np.array(clear), 1)} mm, "
-        f"{sum(d >= REQUIRED for d in clear)} of {len(clear)} >= {1e3 * REQUIRED:.0f} mm"
-    )
+    return out
+
+
+def test_the_soft_metric_alone_bends_the_geodesic_out_of_the_sphere(setup):
+    """Without the hard cut: the larger eta, the farther the geodesic keeps from a sphere on the
+    demonstrated path, and from SOFT_CLEAR_ETA on it keeps r + 1 cm from it on every grasp
+    demo. (With the paper's Gaussian as wide as the radius it did not: the ways round a sphere
+    on a grasp demo stay within a few centimetres of it, and as eta grows the ratio of their
+    cost to the way through tends to a constant, so at eta 1e7 5 of 8 were still within r + 1 cm
+    of the centre: model.obstacle_width.)"""
+    planner, cases = setup
+    for k, (x, start, goal, free) in enumerate(cases):
+        d = soft_clearances(planner, x, start, goal, free)
+        assert d[0] < RADIUS, f"demo {k}: the obstacle-free geodesic passes through the sphere"
+        assert all(b >= a - MONOTONE_SLACK for a, b in pairwise(d)), (k, np.round(d, 3))
+        assert d[SOFT_ETAS.index(SOFT_CLEAR_ETA)] >= REQUIRED, (k, np.round(d, 3))
+
+
+def test_the_soft_metric_alone_bends_the_pour_geodesics_too(pour_graph, pour_mirror):
+    ds = load_dataset(PRETRAINED / "pour.npz")
+    planner = GeodesicPlanner(pour_graph.vae, pour_graph, samples=200, mirror=pour_mirror)
+    for k, rows in enumerate(ds.demo_slices()[::3]):
+        x, q = ds.position[rows], ds.orientation[rows]
+        start, goal = np.r_[x[0], q[0]], np.r_[x[-1], q[-1]]
+        planner.set_obstacles()
+        d = soft_clearances(planner, x, start, goal, planner.plan(start, goal))
+        assert all(b >= a - MONOTONE_SLACK for a, b in pairwise(d)), (k, np.round(d, 3))
+        assert d[SOFT_ETAS.index(SOFT_CLEAR_ETA)] >= REQUIRED, (k, np.round(d, 3))

@@ -186,10 +186,10 @@ def test_a_detour_is_replanned_once_its_sphere_has_moved_off(grasp):
 
 def test_a_stale_detour_is_kept_when_the_replan_finds_no_shorter_way(grasp):
     """A path planned round a slow sphere that has since moved off (stale) but is still clear
-    is re-planned, and replaced only by a shorter way: here a still sphere has come beside the
-    path, clear of it by more than the keep-out's clearance but inside the graph's cut, so the
-    re-plan bends out round it and is longer; the tracked path is kept and the sphere that moved
-    is taken where it is now."""
+    is re-planned, and replaced only by a shorter way: here two still spheres have come either
+    side of the path, each clear of it by more than the keep-out's clearance but inside the
+    graph's cut, so the cut closes the gate between them and the re-plan goes round both and is
+    longer; the tracked path is kept and the sphere that moved is taken where it is now."""
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits)
     radius, clearance = 0.04 + rp.settings.inflate, rp.settings.clearance
@@ -205,8 +205,10 @@ def test_a_stale_detour_is_kept_when_the_replan_finds_no_shorter_way(grasp):
     a, b = pose(path, 0.45 * path.length)[:3], pose(path, 0.55 * path.length)[:3]
     side = np.cross(b - a, [0.0, 0.0, 1.0])
     side *= -1.0 / np.linalg.norm(side)
-    beside = pose(path, 0.5 * path.length)[:3] + side * (radius + 1.25 * clearance)
-    now = state([far + [0.0, 0.0, 1.5 * radius], beside], [[0.0, 0.0, 0.01], [0.0, 0.0, 0.0]])
+    middle = pose(path, 0.5 * path.length)[:3]
+    gate = [middle + sign * side * (radius + 1.25 * clearance) for sign in (1.0, -1.0)]
+    now = state([far + [0.0, 0.0, 1.5 * radius], *gate],
+                [[0.0, 0.0, 0.01], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])  # fmt: skip
     s_now = 0.05 * path.length
     assert rp.shape_is_stale(now) and rp.clear_ahead(s_now, now)
     assert rp.replan(s_now, 0.1, now) is None and rp.path is path and rp.stats.kept == 1
