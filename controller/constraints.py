@@ -160,13 +160,19 @@ class TableClearance(RowConstraint):
     QP's obstacle rows do not see: d = min(a_z, b_z) - r - z_table for each capsule that a joint
     can lower (link0 and link1 cannot), n = +z, the nearest point the lower end of the capsule's
     axis, the plane still. Without it an obstacle pressing on a link from above pushes it into the
-    table, and the arm, pinned there, is overrun (bench/soak.py at 583 s before this).
+    table, and the arm, pinned there, is overrun (bench/soak.py at 583 s before this). Each row
+    also bounds the approach speed, d' >= -braking_speed(d - margin), as a first-order barrier
+    d'' >= gain (-v_b - d') (controller.kernels.table_rows_into): a link nears the table no faster
+    than it can stop above the margin at `table_brake_deceleration` after `table_brake_delay`.
     Call `update` after `LinkDistances.place`.
     """
 
     def __init__(self, qp: QPConfig, distances: LinkDistances, height: float) -> None:
         self.k1, self.k2 = qp.barrier_k1, qp.barrier_k2
         self.margin, self.influence, self.height = qp.table_margin, qp.influence_distance, height
+        # the rows' (margin, braking deceleration, its delay, the braking bound's gain)
+        self.params = np.array([qp.table_margin, qp.table_brake_deceleration,
+                                qp.table_brake_delay, qp.velocity_gain])  # fmt: skip
         self.distances = distances
         self.capsules = np.flatnonzero(distances.joint_count >= 2)
         self.ncols = distances.joint_count[self.capsules]
@@ -196,5 +202,5 @@ class TableClearance(RowConstraint):
         dyn = ctx.dyn
         return table_rows_into(
             dyn.J_world, dyn.dJ_world, dyn.dq, self.ncols, self.point, self.distance,
-            self.influence, self.margin, self.k1, self.k2, C, lower, upper, r,
+            self.influence, self.params, self.k1, self.k2, C, lower, upper, r,
         )  # fmt: skip

@@ -180,6 +180,15 @@ def _barrier_row(J, dJ, dq, ncols, px, py, pz, nx, ny, nz, v_obs, a_obs, dist, m
                  G, row):  # fmt: skip
     """Row `row` of G (its first ncols columns; the rest zeroed) and the lower bound of
     d'' + k1 d' + k2 (d - margin) >= 0 for one link point p, normal n (see distance_rows)."""
+    d_dot, n_drift = _barrier_terms(J, dJ, dq, ncols, px, py, pz, nx, ny, nz, v_obs, a_obs, G,
+                                    row)  # fmt: skip
+    return -n_drift - k1 * d_dot - k2 * (dist - margin)
+
+
+@njit(cache=True)
+def _barrier_terms(J, dJ, dq, ncols, px, py, pz, nx, ny, nz, v_obs, a_obs, G, row):
+    """Row `row` of G = n^T J_p (its first ncols columns; the rest zeroed), and (d', the drift
+    n^T (a_p(ddq = 0) - a_obs)) for one link point p, normal n (see distance_rows)."""
     cx, cy, cz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx  # p x n
     v0 = v1 = v2 = w0 = w1 = w2 = a0 = a1 = a2 = b0 = b1 = b2 = 0.0
     for k in range(ncols):
@@ -210,7 +219,7 @@ def _barrier_row(J, dJ, dq, ncols, px, py, pz, nx, ny, nz, v_obs, a_obs, dist, m
     ap2 = a2 + b0 * py - b1 * px + w0 * vp1 - w1 * vp0
     d_dot = nx * (vp0 - v_obs[0]) + ny * (vp1 - v_obs[1]) + nz * (vp2 - v_obs[2])
     n_drift = nx * (ap0 - a_obs[0]) + ny * (ap1 - a_obs[1]) + nz * (ap2 - a_obs[2])
-    return -n_drift - k1 * d_dot - k2 * (dist - margin)
+    return d_dot, n_drift
 
 
 @njit(cache=True)
@@ -451,21 +460,41 @@ def table_distances(a, b, caps, radius, height, point, dist):
 
 
 @njit(cache=True)
-def table_rows_into(J, dJ, dq, ncols, point, dist, influence, margin, k1, k2, C, lo, hi, r):
+def braking_speed(gap, deceleration, delay):
+    """The fastest a point `gap` metres short of where it must stop may approach it and still
+    stop there: braking at `deceleration` after `delay` seconds, sqrt(2 a h + (a t)^2) - a t;
+    inf with no deceleration given (0)."""
+    if deceleration <= 0.0:
+        return np.inf
+    at = deceleration * delay
+    return np.sqrt(2.0 * deceleration * max(gap, 0.0) + at * at) - at
+
+
+@njit(cache=True)
+def table_rows_into(J, dJ, dq, ncols, point, dist, influence, params, k1, k2, C, lo, hi, r):
     """distance_rows for the capsules closer than `influence` to the table (normal +z, the plane
-    still), from table_distances' points and distances, written into rows r.. of (C, lo, hi).
-    Returns the rows written, or -1 (nothing written) if they do not fit."""
+    still), from table_distances' points and distances, written into rows r.. of (C, lo, hi),
+    each with a braking bound beside the barrier: params = (margin, deceleration, delay, gain),
+    and the row holds d'' >= gain (-v_b - d') as well, v_b = braking_speed(d - margin), so
+    that no link nears the table faster than it can stop above the margin (the second-order
+    barrier alone let a hand, pushed away from a sphere above it, near the table at 1 m/s from
+    8 cm, where the torque-rate limit could not stop it). Returns the rows written, or -1
+    (nothing written) if they do not fit."""
     m = 0
     for j in range(dist.shape[0]):
         m += dist[j] < influence
     if r + m > C.shape[0]:
         return -1
     still = np.zeros(3)
+    margin, deceleration, delay, gain = params[0], params[1], params[2], params[3]
     row = r
     for j in range(dist.shape[0]):
         if dist[j] < influence:
-            lo[row] = _barrier_row(J, dJ, dq, ncols[j], point[j, 0], point[j, 1], point[j, 2],
-                                   0.0, 0.0, 1.0, still, still, dist[j], margin, k1, k2, C, row)
+            d_dot, n_drift = _barrier_terms(J, dJ, dq, ncols[j], point[j, 0], point[j, 1],
+                                            point[j, 2], 0.0, 0.0, 1.0, still, still, C, row)
+            barrier = -n_drift - k1 * d_dot - k2 * (dist[j] - margin)
+            brake = gain * (-braking_speed(dist[j] - margin, deceleration, delay) - d_dot) - n_drift
+            lo[row] = max(barrier, brake)
             hi[row] = 1e20
             row += 1
     return m
@@ -527,7 +556,7 @@ def qp_objective_into(M, task_metric, weight, tau_free, H, g):
 def fill_problem(M, nle, q, dq, J, dJ, tau_prev, tau_imp, task_metric, weight, tau_max,
                  torque_step, pos_lo, pos_hi, pos_k1, pos_k2, vel, vel_gain, torque_rate,
                  joint_count, caps, obst, point, normal, dist, v_obs, a_obs, margin, k1, k2,
-                 table_ncols, table_point, table_dist, table_influence, table_margin, H, g, C,
+                 table_ncols, table_point, table_dist, table_influence, table_params, H, g, C,
                  lo, hi, l_box, u_box, rows_used, out):  # fmt: skip
     """The safety QP of one step in one call, for the controller's own constraints in their
     order (controller.safety_qp): the box of the joint-limit and velocity barriers
@@ -555,7 +584,7 @@ def fill_problem(M, nle, q, dq, J, dJ, tau_prev, tau_imp, task_metric, weight, t
     m_table = 0
     if table_ncols.shape[0] > 0:
         m_table = table_rows_into(J, dJ, dq, table_ncols, table_point, table_dist,
-                                  table_influence, table_margin, k1, k2, C, lo, hi, r)  # fmt: skip
+                                  table_influence, table_params, k1, k2, C, lo, hi, r)  # fmt: skip
         if m_table < 0:
             return False
     r += m_table
@@ -683,7 +712,9 @@ def warm_up() -> None:
     C, lo, hi = np.zeros((9, 7)), np.zeros(9), np.zeros(9)
     distance_rows_into(J, J, z7, idx, idx, idx, pts, pts, pts, pts, np.zeros(1), 0.0, 1.0, 1.0,
                        C, lo, hi, 0)  # fmt: skip
-    table_rows_into(J, J, z7, idx, pts, np.zeros(1), 0.1, 0.0, 1.0, 1.0, C, lo, hi, 0)
+    params = np.array([0.0, 1.0, 0.1, 1.0])
+    table_rows_into(J, J, z7, idx, pts, np.zeros(1), 0.1, params, 1.0, 1.0, C, lo, hi, 0)
+    braking_speed(0.1, 0.0, 0.1)
     torque_rows_into(M, z7, z7 + 1.0, 1.0, z7, C, lo, hi, 0)
     free_rows(C, lo, hi, 0, 1)
     settle_box(z7.copy(), z7.copy())
@@ -693,7 +724,7 @@ def warm_up() -> None:
     for weight in (0.0, 1.0):
         fill_problem(M, z7, z7, z7, J, J, z7, z7, M, weight, z7 + 1.0, 1.0, z7 - 1.0, z7 + 1.0,
                      1.0, 1.0, z7 + 1.0, 1.0, 1.0, idx, idx, idx, pts, pts, np.zeros(1), pts,
-                     pts, 0.0, 1.0, 1.0, idx, pts, np.zeros(1), 0.1, 0.0, M.copy(), z7.copy(),
+                     pts, 0.0, 1.0, 1.0, idx, pts, np.zeros(1), 0.1, params, M.copy(), z7.copy(),
                      C, lo, hi, z7.copy(), z7.copy(), 9, rows)  # fmt: skip
     symmetric_from_upper(np.asfortranarray(M), M.copy())  # Pinocchio's data.M is column-major
     J6 = np.asfortranarray(np.eye(6, 7))

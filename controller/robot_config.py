@@ -74,6 +74,11 @@ class QPConfig(StrictModel):
     # table_margin above it (controller.constraints.TableClearance)
     table_height: float | None = 0.0
     table_margin: Annotated[float, Field(ge=0)] = 0.01  # m
+    # a link nears the table no faster than it stops above the margin braking at this
+    # deceleration after this delay (the torque window's ramp); 0: no such bound
+    # (controller.constraints.TableClearance)
+    table_brake_deceleration: Annotated[float, Field(ge=0)] = 2.0  # m/s^2
+    table_brake_delay: Annotated[float, Field(ge=0)] = 0.05  # s
     joint_limit_margin: Annotated[float, Field(ge=0)] = 0.05  # rad kept from the URDF limits
     joint_limit_k1: Pos = 40.0
     joint_limit_k2: Pos = 400.0

@@ -108,9 +108,10 @@ class SafetyQP:
         # fill_problem's barrier gains and table arguments (ncols, points, distances,
         # influence, margin), the same every step
         self.barrier_gains = (0.0, 0.0) if barrier is None else (barrier.k1, barrier.k2)
-        self.table_fill = ((self._no_pairs, self._no_points, self._no_distances, 0.0, 0.0)
-                           if table is None else (table.ncols, table.point, table.distance,
-                                                  table.influence, table.margin))  # fmt: skip
+        self.table_fill = ((self._no_pairs, self._no_points, self._no_distances, 0.0,
+                            np.zeros(4)) if table is None
+                           else (table.ncols, table.point, table.distance, table.influence,
+                                 table.params))  # fmt: skip
 
     def assemble(self, ctx: StepContext) -> None:
         """Fill C, l, u, l_box, u_box from the constraints (too many rows is an error)."""
@@ -158,7 +159,7 @@ class SafetyQP:
             caps, obst, point = pairs.capsule, pairs.obstacle, pairs.link_point
             normal, dist = pairs.normal, pairs.distance
         k1, k2 = self.barrier_gains
-        t_cols, t_point, t_dist, t_influence, t_margin = self.table_fill
+        t_cols, t_point, t_dist, t_influence, t_params = self.table_fill
         s, out = self.strict, self.layout
         ok = fill_problem(
             dyn.M, dyn.nle, dyn.q, dyn.dq, dyn.J_world, dyn.dJ_world, ctx.tau_prev, tau_imp,
@@ -166,7 +167,7 @@ class SafetyQP:
             position.lo, position.hi, position.k1, position.k2, velocity.v, velocity.gain,
             velocity.rate, self._joint_count, caps, obst, point, normal, dist, obs.velocity,
             obs.acceleration, ctx.safety_margin, k1, k2, t_cols, t_point, t_dist, t_influence,
-            t_margin, s.H, s.g, s.C, s.l, s.u, s.l_box, s.u_box, self.rows_used, out,
+            t_params, s.H, s.g, s.C, s.l, s.u, s.l_box, s.u_box, self.rows_used, out,
         )  # fmt: skip
         if not ok:
             n = sum(c.count(ctx) for c, _ in self._row_kinds)

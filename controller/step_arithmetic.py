@@ -48,7 +48,7 @@ def arm_step(J_tcp, M, nle, q, dq, p, R, p_d, quat_d, v_d, w_d, a_d, al_d, K, ze
              table_caps, table_height, table_point, table_dist, J, dJ, tau_prev, weight,
              tau_max, torque_step, pos_lo, pos_hi, pos_k1, pos_k2, vel, vel_gain, torque_rate,
              joint_count, v_obs, a_obs, margin, k1, k2, table_ncols, table_influence,
-             table_margin, H, g, C, lo, hi, l_box, u_box, rows_used, layout,
+             table_params, H, g, C, lo, hi, l_box, u_box, rows_used, layout,
              distance_rows):  # fmt: skip
     """impedance_step, capsule_ends, near_pairs, table_distances and fill_problem in turn (their
     arguments, in their order). Returns (status, tau_imp, a, b, capsule rotations, capsule,
@@ -87,7 +87,7 @@ def arm_step(J_tcp, M, nle, q, dq, p, R, p_d, quat_d, v_d, w_d, a_d, al_d, K, ze
         M, nle, q, dq, J, dJ, tau_prev, tau, task_metric, weight, tau_max, torque_step, pos_lo,
         pos_hi, pos_k1, pos_k2, vel, vel_gain, torque_rate, joint_count, caps[:r], obst[:r],
         point[:r], normal[:r], dist[:r], v_obs, a_obs, margin, k1, k2, table_ncols, table_point,
-        table_dist, table_influence, table_margin, H, g, C, lo, hi, l_box, u_box, rows_used,
+        table_dist, table_influence, table_params, H, g, C, lo, hi, l_box, u_box, rows_used,
         layout,
     ):  # fmt: skip
         status = TOO_MANY
@@ -121,7 +121,7 @@ class StepArithmetic:
         self.per_obstacle = n_caps if per is None else per
         # the table's rows as the QP fills them, and which capsules it measures, how high
         (self.table_ncols, self.table_point, self.table_dist, self.table_influence,
-         self.table_margin) = qp.table_fill  # fmt: skip
+         self.table_params) = qp.table_fill  # fmt: skip
         self.table_caps = self.table_ncols if table is None else table.capsules
         self.table_height = 0.0 if table is None else table.height
         self.k1, self.k2 = qp.barrier_gains
@@ -163,7 +163,7 @@ class StepArithmetic:
             dyn.dJ_world, tau_prev, self.weight, tq.tau_max, tq.step, ps.lo, ps.hi, ps.k1,
             ps.k2, vl.v, vl.gain, vl.rate, self.joint_count, obstacles.velocity,
             obstacles.acceleration, margin, self.k1, self.k2, self.table_ncols,
-            self.table_influence, self.table_margin, H, g, C, lo, hi, l_box, u_box,
+            self.table_influence, self.table_params, H, g, C, lo, hi, l_box, u_box,
             self.qp.rows_used, layout, self.distance_rows,
         )  # fmt: skip
 

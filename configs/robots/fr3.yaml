@@ -54,6 +54,8 @@ qp:
   barrier_buffer: 0.003            # m: the barrier holds margin + buffer
   table_height: 0.0                # m: world z of the table top the base stands on (null: none)
   table_margin: 0.01               # m: the links keep this far above it (the same barrier)
+  table_brake_deceleration: 2.0    # m/s^2: a link nears the table no faster than it can stop
+  table_brake_delay: 0.05          # s: above the margin at this, after this delay (torque ramp)
   joint_limit_margin: 0.05         # rad kept from the URDF limits
   joint_limit_k1: 40.0
   joint_limit_k2: 400.0
