@@ -161,7 +161,7 @@ class TableClearance(RowConstraint):
     can lower (link0 and link1 cannot), n = +z, the nearest point the lower end of the capsule's
     axis, the plane still. Without it an obstacle pressing on a link from above pushes it into the
     table, and the arm, pinned there, is overrun (bench/soak.py at 583 s before this). Each row
-    also bounds the approach speed, d' >= -braking_speed(d - margin), as a first-order barrier
+    also bounds the approach speed near v_b = braking_speed(d - margin), by a first-order barrier
     d'' >= gain (-v_b - d') (controller.kernels.table_rows_into): a link nears the table no faster
     than it can stop above the margin at `table_brake_deceleration` after `table_brake_delay`.
     Call `update` after `LinkDistances.place`.

@@ -475,11 +475,14 @@ def table_rows_into(J, dJ, dq, ncols, point, dist, influence, params, k1, k2, C,
     """distance_rows for the capsules closer than `influence` to the table (normal +z, the plane
     still), from table_distances' points and distances, written into rows r.. of (C, lo, hi),
     each with a braking bound beside the barrier: params = (margin, deceleration, delay, gain),
-    and the row holds d'' >= gain (-v_b - d') as well, v_b = braking_speed(d - margin), so
-    that no link nears the table faster than it can stop above the margin (the second-order
-    barrier alone let a hand, pushed away from a sphere above it, near the table at 1 m/s from
-    8 cm, where the torque-rate limit could not stop it). Returns the rows written, or -1
-    (nothing written) if they do not fit."""
+    and the row holds d'' >= gain (-v_b - d') as well, v_b = braking_speed(d - margin): a
+    first-order barrier on d' >= -v_b that leaves out v_b's own rate, so a link nears the table
+    at up to about 1.4 v_b close to it, never faster than it can stop above the margin (the
+    second-order barrier alone let a hand, pushed away from a sphere above it, near the table
+    at 1 m/s from 8 cm, where the torque-rate limit could not stop it). Rows begin at the
+    influence distance, where v_b is 0.66 m/s: a link arriving faster is braked from there (the
+    QP's fallback if it cannot). Returns the rows written, or -1 (nothing written) if they do
+    not fit."""
     m = 0
     for j in range(dist.shape[0]):
         m += dist[j] < influence

@@ -106,7 +106,7 @@ class SafetyQP:
         self._joint_count = self._no_pairs if distance is None else distance.distances.joint_count
         barrier = distance if distance is not None else table
         # fill_problem's barrier gains and table arguments (ncols, points, distances,
-        # influence, margin), the same every step
+        # influence, TableClearance.params), the same every step
         self.barrier_gains = (0.0, 0.0) if barrier is None else (barrier.k1, barrier.k2)
         self.table_fill = ((self._no_pairs, self._no_points, self._no_distances, 0.0,
                             np.zeros(4)) if table is None

@@ -45,7 +45,7 @@ def read_bag_demos(paths: list[Path], unit: str = "m", topic: str | None = None,
 
 def _read_one(path: Path, topic: str | None, frame: str | None, parent: str | None
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    from rosbags.highlevel import AnyReader, AnyReaderError
+    from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
     if not path.exists():
@@ -63,8 +63,10 @@ def _read_one(path: Path, topic: str | None, frame: str | None, parent: str | No
                 rows = _tf_rows(reader, path, frame, parent)
     except DatasetError:
         raise
-    except (AnyReaderError, OSError, ValueError, KeyError) as exc:
-        text = " ".join(str(exc).split()) or type(exc).__name__
+    # a damaged bag: besides its readers' errors, rosbags asserts, fails to unpack or meets a
+    # corrupt SQLite file (apsw) as it reads the messages; whatever it raises, the file is bad
+    except Exception as exc:
+        text = " ".join(str(exc).split())[:160] or type(exc).__name__
         raise DatasetError(f"{path}: not a readable ROS bag ({text})") from None
     if not rows:
         what = f"no transforms of frame {frame!r}" if frame is not None else "no poses"

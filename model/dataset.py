@@ -5,7 +5,7 @@
 optional `position_unit` (a string: "m", the default, "cm" or "mm"). P=3, Q=4 (w,x,y,z) for the
 robot; P=2, Q=3 for the toy. Quaternion signs are kept as recorded. Positions are metres once
 loaded (SI everywhere): a file in centimetres or millimetres is converted as it is read, so it
-trains and plans exactly as the same data written in metres.
+trains and plans as the same data written in metres (to the conversion's last bit).
 """
 
 from __future__ import annotations
@@ -89,7 +89,10 @@ def _read_unit(f, source: Path) -> float:
     if "position_unit" not in f.files:
         return 1.0
     a = np.asarray(f["position_unit"])
-    unit = str(a.item()) if a.ndim == 0 and a.dtype.kind in "US" else None
+    unit = None
+    if a.ndim == 0 and a.dtype.kind in "US":
+        item = a.item()
+        unit = item.decode("ascii", "replace") if isinstance(item, bytes) else str(item)
     if unit not in UNITS:
         shown = unit if unit is not None else f"an array of dtype {a.dtype}"
         raise DatasetError(f"{source}: position_unit: {shown!r} is not one of {', '.join(UNITS)}")

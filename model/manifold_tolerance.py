@@ -15,6 +15,7 @@ model that reconstructs its data almost exactly from refusing every pose off it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -65,10 +66,14 @@ class ManifoldTolerance:
     @classmethod
     def of(cls, report: dict[str, Any], model) -> ManifoldTolerance:
         """From a checkpoint's report and its GeoVAE (ValueError naming a missing report key)."""
-        missing = [k for k in REPORT_KEYS if not isinstance(report.get(k), (int, float))]
+        missing = [k for k in REPORT_KEYS if k not in report]
         if missing:
             raise ValueError(f"report.{missing[0]}: missing (a checkpoint from an older "
                              "geoskill train; train it again)")  # fmt: skip
+        bad = [k for k in REPORT_KEYS if isinstance(report[k], bool)
+               or not isinstance(report[k], (int, float)) or not 0 <= report[k] < math.inf]
+        if bad:
+            raise ValueError(f"report.{bad[0]}: {report[bad[0]]!r} is not a non-negative number")
         spread = float(np.mean(model.pos_scale.detach().numpy()))
         return cls(float(report["pos_err_p95_m"]), float(report["ori_err_p95_deg"]), spread)
 

@@ -7,7 +7,7 @@ normalised quaternion mean m and orientation dispersion s = kappa^{-1/2} (the vM
 spread scale: it grows off the data as kappa falls to eps_kappa). The ambient metric of positions
 is a scalar field times the identity (paper Sec. IV-B), evaluated at mu(z):
 
-    M_X(x) = (1 + sum_i eta_i exp(-|x - o_i|^2 / (2 r_i^2))) I_P,
+    M_X(x) = (1 + sum_i eta_i exp(-|x - o_i|^2 / (2 w_i^2))) I_P,  w_i = AMBIENT_WIDTH r_i,
 
 and identity for quaternions. Jacobians are batched with torch.func (vmap of jacfwd).
 Magnification factor = log sqrt det M(z).

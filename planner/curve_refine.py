@@ -237,10 +237,10 @@ def refine_curve(field, m, lo, scale, P, Q, z, sub, box_lo, box_hi, centres, sq,
     """(refined polyline (N, 2), energy before, energy after, steps kept): the points z (N, 2)
     moved, end points fixed, to lower the discrete energy E (module docstring) of the polyline
     sampled `sub` times per segment, decoded on the field (as planner.decoded_field's
-    decode_on_field) with the spheres (centres (K, P), sq = -1 / (2 r^2), eta); a step is kept
-    only where E falls and no sample comes within sqrt(reach2[k]) of centre k; inner points stay
-    in [box_lo, box_hi]. Stops after `iterations` tries, or once a kept step lowers E by less
-    than `tolerance` x E."""
+    decode_on_field) with the spheres (centres (K, P), sq = -1 / (2 w^2), w the bump's width
+    (planner.ambient), eta); a step is kept only where E falls and no sample comes within
+    sqrt(reach2[k]) of centre k; inner points stay in [box_lo, box_hi]. Stops after `iterations`
+    tries, or once a kept step lowers E by less than `tolerance` x E."""
     N, C = len(z), field.shape[1]
     S = (N - 1) * sub + 1
     cur, trial = z.copy(), z.copy()

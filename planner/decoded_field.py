@@ -118,11 +118,11 @@ def _segment_length(field, m, lo, scale, P, Q, a, b, spacing, centres, sq, eta, 
 
 @njit(cache=True)
 def straight_lengths(field, m, lo, scale, P, Q, a, b, spacing, centres, sq, eta, reach2):
-    """(S,) the Riemannian lengths of the straight latent segments from each row of a (S, 2) to
-    the same row of b, each sampled at max(2, ceil(|b - a| / spacing) + 1) evenly spaced points
-    and decoded on the field: the sum over consecutive samples of
-    sqrt(a(mean mu) (|d mu|^2 + |d sigma|^2) + |d m|^2 + |d s|^2), with the ambient factor of
-    the spheres (centres (K, P), sq = -1 / (2 r^2), eta); inf where a sample's mu lies within
+    """(S,) the Riemannian lengths of the straight latent segments from each row of a (S, 2) to the
+    same row of b, each sampled at max(2, ceil(|b - a| / spacing) + 1) evenly spaced points and
+    decoded on the field: the sum over consecutive samples of sqrt(a(mean mu) (|d mu|^2 + |d
+    sigma|^2) + |d m|^2 + |d s|^2), with the ambient factor of the spheres (centres (K, P), sq = -1
+    / (2 w^2), w the bump's width (planner.ambient), eta); inf where a sample's mu lies within
     sqrt(reach2[k]) of centre k (reach2: (K,), or empty: no keep-out)."""
     C = field.shape[1]
     out = np.empty(len(a))

@@ -259,8 +259,8 @@ class LatentGraph:
                 self.vae.orientation_dim)  # fmt: skip
 
     def _metric_args(self, factor: float = CUT_FACTOR) -> tuple:
-        """(centres, -1 / (2 r^2), eta, squared keep-out radii or none) of the obstacles; the
-        keep-out reaches radius + factor x clearance."""
+        """(centres, -1 / (2 w^2) (w the bump's width: planner.ambient), eta, squared keep-out
+        radii or none) of the obstacles; the keep-out reaches radius + factor x clearance."""
         centres, sq, eta = sphere_arrays(self.spheres, self.eta, self.vae.position_dim)
         reach2 = np.empty(0)
         if self.keep_out is not None:

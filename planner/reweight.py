@@ -22,12 +22,12 @@ def reweight_edges(
     mid_t, pos, ori, base, slots, weights, centres, scale, eta, reach2, changed, scratch,
     cut2, mid_cut,
 ) -> int:  # fmt: skip
-    """Update `weights` (CSR entries, via `slots` (E, 2)) in place for the obstacles (centres
-    (K, P), scale = -1 / (2 r^2) of each radius r, eta, squared influence radii reach2);
-    mid_t (P, E) the edge midpoints by coordinate; `changed` (E,) bool marks the edges whose
-    weight differs from `base`, read and updated; scratch: (float (K', E), bool (K', E),
-    float (E,), bool (E,)), K' >= K, worked in. On the way, mid_cut (E,) bool is set where a
-    midpoint lies within sqrt(cut2[k]) of centre k (the hard mode's cut, hard_cut; cut2 < 0:
+    """Update `weights` (CSR entries, via `slots` (E, 2)) in place for the obstacles (centres (K,
+    P), scale = -1 / (2 w^2) of each sphere, w its bump's width (planner.ambient), eta, squared
+    influence radii reach2); mid_t (P, E) the edge midpoints by coordinate; `changed` (E,) bool
+    marks the edges whose weight differs from `base`, read and updated; scratch: (float (K', E),
+    bool (K', E), float (E,), bool (E,)), K' >= K, worked in. On the way, mid_cut (E,) bool is set
+    where a midpoint lies within sqrt(cut2[k]) of centre k (the hard mode's cut, hard_cut; cut2 < 0:
     nowhere). Returns the number of edges written."""
     exponent, near = scratch[0][: len(eta)], scratch[1][: len(eta)]
     _exponents(mid_t, centres, scale, reach2, exponent, near, cut2, mid_cut)

@@ -1,7 +1,7 @@
 """A pose is judged against a skill in the skill's own terms (model.manifold_tolerance): toy
 demonstrations 20 times their size (18 units across, like the letter data published with the
 paper, read as metres) plan between their own ends as the toy does, and poses far off either are
-refused; data written in centimetres plans exactly as the same data in metres."""
+refused; data written in centimetres plans as the same data in metres (to 1e-9 m)."""
 
 from __future__ import annotations
 

@@ -113,3 +113,34 @@ def test_bags_without_usable_poses_get_one_line(tmp_path, make, kwargs, needle):
         read_bag_demos([bag], **kwargs)
     msg = str(exc.value)
     assert msg.startswith(str(bag)) and needle in msg and "\n" not in msg, msg
+
+
+@pytest.mark.parametrize("kind", ["ros1", "ros2"])
+def test_a_damaged_bag_gets_one_line_never_a_traceback(tmp_path, kind):
+    """Bytes flipped across the file, one place at a time: the bag reads (the damage missed
+    what matters) or is refused in one line naming it."""
+    if kind == "ros1":
+        good = ros1_tf_bag(tmp_path / "good.bag").read_bytes()
+        kwargs = {"frame": "tcp"}
+    else:
+        good = (ros2_pose_bag(tmp_path / "good") / "good.db3").read_bytes()
+        kwargs = {}
+    refused = 0
+    for k, at in enumerate(range(0, len(good), max(1, len(good) // 60))):
+        bad = bytearray(good)
+        bad[at] ^= 0xFF
+        if kind == "ros1":
+            bag = tmp_path / f"bad{k}.bag"
+            bag.write_bytes(bytes(bad))
+        else:
+            bag = tmp_path / f"bad{k}"
+            bag.mkdir()
+            (bag / "metadata.yaml").write_text(
+                (tmp_path / "good" / "metadata.yaml").read_text().replace("good.db3", "bad.db3"))
+            (bag / "bad.db3").write_bytes(bytes(bad))
+        try:
+            read_bag_demos([bag], **kwargs)
+        except DatasetError as exc:
+            assert str(exc).startswith(str(bag)) and "\n" not in str(exc)
+            refused += 1
+    assert refused > 0

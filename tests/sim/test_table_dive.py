@@ -61,7 +61,7 @@ def dives(robot_cfg, panda):
 
 def test_with_the_braking_bound_no_link_touches_the_table(dives, robot_cfg):
     contacts, lowest = dives[robot_cfg.qp.table_brake_deceleration]
-    assert contacts == 0 and lowest > 0.0, (contacts, lowest)
+    assert contacts == 0 and lowest >= robot_cfg.qp.table_margin, (contacts, lowest)
 
 
 def test_without_it_the_hand_dives_into_the_table(dives):
