@@ -181,6 +181,7 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
     transient = [r for r in ran if r["liveness"] == "transient"]
     parked = [r for r in ran if r["liveness"] == "parked"]
     free = [r for r in transient if not r.get("goal_occupied")]
+    free_parked = [r for r in parked if not r.get("goal_occupied")]
     outcomes: dict[str, int] = {}
     for r in rows:
         outcomes[r["outcome"]] = outcomes.get(r["outcome"], 0) + 1
@@ -217,6 +218,11 @@ def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SP
         # (campaign_run.goal_occupied), and the share of them that reached it
         "goal_free_transient_runs": len(free),
         "goal_reached_transient_goal_free": rate(free),
+        "goal_arrived_transient_goal_free": arrived(free),
+        # and of the parked: a goal occupied at the end no controller could have held, so the
+        # goal-free share bounds the parked runs' goal rate
+        "goal_free_parked_runs": len(free_parked),
+        "goal_arrived_parked_goal_free": arrived(free_parked),
         "outcomes": outcomes,
         "min_clearance_m": min(clear) if clear else None,
         "qp_fallbacks": sum(r["qp_fallbacks"] for r in ran),

@@ -8,8 +8,8 @@ radius (the paper's), it did not move the grasp geodesics out of a sphere on a d
 any eta: the ways round stay within a few centimetres of it, the bump is still 61% of its
 height at the surface and 37% a diameter away, and as eta grows the cost of a way round
 against the way through tends to a constant (the ratio of the integrals of the bump's square
-root), so the geodesic stopped moving: at eta 1e7, 5 of 8 within r + 1 cm of the centre, 2
-of them within 1 cm. Chosen on
+root), so the geodesic stopped moving: at eta 1e7, 4 or 5 of the 8 (by where on the demo the
+sphere sits) still within r + 1 cm of the centre. Chosen on
 spheres at the middle of the grasp demos (widths r, r/2, r/3); checked on spheres a third and
 two thirds along every grasp and pour demo, 3 and 5 cm (docs/usage.md).
 """

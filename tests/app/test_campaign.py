@@ -70,7 +70,8 @@ def test_outputs_are_complete_and_every_scenario_replays(small_campaign):
                     "transient_runs", "parked_runs", "goal_reached_transient",
                     "goal_reached_parked", "goal_free_transient_runs",
                     "goal_reached_transient_goal_free", "goal_arrived_transient",
-                    "goal_arrived_parked"):  # fmt: skip
+                    "goal_arrived_parked", "goal_arrived_transient_goal_free",
+                    "goal_free_parked_runs", "goal_arrived_parked_goal_free"):  # fmt: skip
             assert key in summary
         assert summary["runs"] == runs == len(rows)
         assert json.loads((folder / "campaign.json").read_text()) == summary
@@ -91,6 +92,9 @@ def test_outputs_are_complete_and_every_scenario_replays(small_campaign):
         free = [r for r in rows if r["outcome"] != "refused" and r["liveness"] == "transient"
                 and not r["goal_occupied"]]  # fmt: skip
         assert summary["goal_free_transient_runs"] == len(free)
+        free_parked = [r for r in rows if r["outcome"] != "refused" and r["liveness"] == "parked"
+                       and not r["goal_occupied"]]  # fmt: skip
+        assert summary["goal_free_parked_runs"] == len(free_parked)
         stopped = sum(summary["stopped_transient"].values()) + sum(
             summary["stopped_parked"].values())
         assert stopped == sum(not r["goal_reached"] for r in rows if r["outcome"] != "refused")

@@ -122,7 +122,7 @@ def test_the_soft_metric_alone_bends_the_geodesic_out_of_the_sphere(setup):
     demonstrated path, and from SOFT_CLEAR_ETA on it keeps r + 1 cm from it on every grasp
     demo. (With the paper's Gaussian as wide as the radius it did not: the ways round a sphere
     on a grasp demo stay within a few centimetres of it, and as eta grows the ratio of their
-    cost to the way through tends to a constant, so at eta 1e7 5 of 8 were still within r + 1 cm
+    cost to the way through tends to a constant, so at eta 1e7 4 of 8 were still within r + 1 cm
     of the centre: model.obstacle_width.)"""
     planner, cases = setup
     for k, (x, start, goal, free) in enumerate(cases):
