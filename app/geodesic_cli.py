@@ -68,7 +68,8 @@ def geodesic_main(argv: list[str] | None = None) -> int:
     p.add_argument("--goal", required=True, help="goal pose, as --start")
     p.add_argument("--via", action="append", default=[], help="a via pose (repeatable, in order)")
     p.add_argument("--obstacle", action="append", default=[],
-                   help="sphere 'x,y,z,r,eta' (P centre values; repeatable)")  # fmt: skip
+                   help="sphere 'x,y,z,r,eta' (P centre values; repeatable); soft: an eta of "
+                        "1e6-1e7 keeps the path out of it, --hard guarantees that")  # fmt: skip
     p.add_argument(
         "--hard",
         action="store_true",
