@@ -86,24 +86,9 @@ def import_main(argv: list[str] | None = None) -> int:
 
 def _read(args, csv_files: bool):
     """The dataset of all the files, joined (demos numbered on across files)."""
-    import numpy as np
-
     from model.bag_demos import read_bag_demos
     from model.csv_demos import read_csv_demos
-    from model.dataset import DatasetError, DemoDataset
 
-    if not csv_files:
-        return read_bag_demos(args.files, args.unit, args.topic, args.frame, args.parent)
-    parts = [read_csv_demos(f, args.unit, args.quaternion_order) for f in args.files]
-    if len({(p.position.shape[1], p.orientation.shape[1]) for p in parts}) > 1:
-        raise DatasetError(f"{args.files[0]}: the files' dimensions differ")
-    if len({p.group is None for p in parts}) > 1:
-        raise DatasetError(f"{args.files[0]}: some files have a group column and some not")
-    offsets = np.cumsum([0] + [p.n_demos for p in parts[:-1]])
-    return DemoDataset(
-        position=np.concatenate([p.position for p in parts]),
-        orientation=np.concatenate([p.orientation for p in parts]),
-        demo=np.concatenate([p.demo + o for p, o in zip(parts, offsets, strict=True)]),
-        time=np.concatenate([p.time for p in parts]),
-        group=None if parts[0].group is None else np.concatenate([p.group for p in parts]),
-    ).validate(str(args.files[0]))
+    if csv_files:
+        return read_csv_demos(list(args.files), args.unit, args.quaternion_order)
+    return read_bag_demos(args.files, args.unit, args.topic, args.frame, args.parent)

@@ -169,7 +169,7 @@ class TableClearance(RowConstraint):
 
     def __init__(self, qp: QPConfig, distances: LinkDistances, height: float) -> None:
         self.k1, self.k2 = qp.barrier_k1, qp.barrier_k2
-        self.margin, self.influence, self.height = qp.table_margin, qp.influence_distance, height
+        self.influence, self.height = qp.influence_distance, height
         # the rows' (margin, braking deceleration, its delay, the braking bound's gain)
         self.params = np.array([qp.table_margin, qp.table_brake_deceleration,
                                 qp.table_brake_delay, qp.velocity_gain])  # fmt: skip

@@ -62,15 +62,37 @@ def _columns(header: list[str], source: str, order: str) -> tuple[list[str], lis
     return position, quaternion
 
 
-def read_csv_demos(path: Path | str, unit: str = "m", quaternion_order: str = "wxyz"
+def read_csv_demos(paths: Path | str | list, unit: str = "m", quaternion_order: str = "wxyz"
                    ) -> DemoDataset:  # fmt: skip
-    """The demonstrations of a CSV file (module docstring); DatasetError, one line naming the
-    file (and the line and column), for anything it cannot use."""
-    path = Path(path)
-    source = str(path)
+    """The demonstrations of one CSV file or several (module docstring), joined in order, each
+    file's demos after the last one's; DatasetError, one line naming the file (and the line
+    and column), for anything it cannot use."""
+    paths = [Path(p) for p in (paths if isinstance(paths, list) else [paths])]
+    source = str(paths[0]) if len(paths) == 1 else f"{paths[0]} (and {len(paths) - 1} more)"
     if quaternion_order not in QUATERNION_ORDERS:
         raise DatasetError(f"{source}: quaternion order {quaternion_order!r} is not one of "
                            f"{', '.join(QUATERNION_ORDERS)}")  # fmt: skip
+    files = [_rows(p, quaternion_order) for p in paths]
+    first = files[0]
+    for path, f in zip(paths[1:], files[1:], strict=True):
+        if f[4] != first[4] or f[1].shape[1] != first[1].shape[1]:
+            raise DatasetError(f"{path}: other dimensions than {paths[0]}'s")
+        if (f[2] is None) != (first[2] is None):
+            raise DatasetError(f"{path}: a group column where {paths[0]} has none, or the reverse")
+    many = len(paths) > 1
+    labels = [(k, label) if many else label for k, f in enumerate(files) for label in f[0]]
+    where = [f"{p}: {w}" if many else w for p, f in zip(paths, files, strict=True) for w in f[3]]
+    values = np.concatenate([f[1] for f in files])
+    groups = None if first[2] is None else np.concatenate([f[2] for f in files])
+    P = first[4]
+    return assemble(labels, values[:, 0], values[:, 1 : 1 + P], values[:, 1 + P :], unit, source,
+                    where, groups)  # fmt: skip
+
+
+def _rows(path: Path, quaternion_order: str) -> tuple:
+    """(demo labels, values (N, 1 + P + Q): time, position, quaternion w first, groups or None,
+    where each row is ("line k"), P) of one CSV file."""
+    source = str(path)
     try:
         with open(path, newline="", encoding="utf-8-sig") as f:
             lines = [(k, row) for k, row in enumerate(csv.reader(f), start=1)
@@ -104,9 +126,7 @@ def read_csv_demos(path: Path | str, unit: str = "m", quaternion_order: str = "w
                                    f"is needed (got {row[at['group']].strip()!r})")  # fmt: skip
             groups.append(int(g))
         where.append(f"line {line}")
-    P = len(position_cols)
-    return assemble(labels, values[:, 0], values[:, 1 : 1 + P], values[:, 1 + P :], unit, source,
-                    where, np.array(groups) if "group" in at else None)  # fmt: skip
+    return labels, values, np.array(groups) if "group" in at else None, where, len(position_cols)
 
 
 def _number(text: str, source: str, line: int, column: str) -> float:

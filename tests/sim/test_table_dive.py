@@ -19,6 +19,7 @@ from controller.pose_path import PosePath
 from geometry.spheres import Spheres
 from sim.mujoco_robot import MujocoPanda
 from sim.panda_scene import build_scene
+from tests.sim.closed_loop import run_loop
 
 STATE = Path(__file__).parents[1] / "data" / "table_dive" / "grasp_s4_r0043.npz"
 MARGIN = 0.03  # the scenario's safety margin
@@ -39,19 +40,9 @@ def _dive(robot_cfg, panda, deceleration: float) -> tuple[int, float]:
     hold = s["command"]
     ctrl.set_path(PosePath.from_waypoints(np.array([hold, hold + [0, 0, 5e-4, 0, 0, 0, 0]]),
                                           cfg.timing))  # fmt: skip
-    table = np.array([scene.table_geom_id])
-    contacts, touching, lowest = 0, set(), np.inf
-    for i in range(len(position) - 1):
-        obs = Spheres(position[i], velocity[i], np.zeros_like(position[i]), radius)
-        robot.set_obstacles(obs)
-        info = ctrl.step(*robot.read_joint_state(), obs)
-        robot.write_torque(info.tau)
-        robot.step()
-        lowest = min(lowest, info.table_clearance)
-        now = robot.robot_world_contacts(table)
-        contacts += len(now - touching)
-        touching = now
-    return contacts, lowest
+    run = run_loop(ctrl, robot, scene.table_geom_id, len(position) - 1, lambda i: Spheres(
+        position[i], velocity[i], np.zeros_like(position[i]), radius))  # fmt: skip
+    return run.table_contacts, run.table_clearance
 
 
 @pytest.fixture(scope="module")

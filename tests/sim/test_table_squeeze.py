@@ -13,6 +13,7 @@ from controller.quaternion import matrix_to_quat
 from geometry.spheres import Spheres
 from sim.mujoco_robot import MujocoPanda
 from sim.panda_scene import build_scene
+from tests.sim.closed_loop import run_loop
 
 Q0 = np.array([0.9936, 1.68, -1.3022, -1.774, 1.4024, 0.1422, -2.7327])
 RADIUS, MARGIN = 0.035, 0.03
@@ -34,25 +35,11 @@ def _squeeze(robot_cfg, panda, table: bool, steps: int = 4000) -> dict[str, floa
     pose = np.concatenate([ctrl.dyn.tcp_position, matrix_to_quat(ctrl.dyn.tcp_rotation[None])[0]])
     above = pose + np.array([0, 0, 0.01, 0, 0, 0, 0])  # the command: hold, 1 cm higher
     ctrl.set_path(PosePath.from_waypoints(np.array([pose, above]), cfg.timing))
-    table_geom = np.array([scene.table_geom_id])
-    clearance, contacts, touching = np.inf, 0, set()
-    for i in range(steps):
-        obs = Spheres(
-            (START + VELOCITY * i * cfg.control_period)[None],
-            VELOCITY[None],
-            np.zeros((1, 3)),
-            np.array([RADIUS]),
-        )
-        robot.set_obstacles(obs)
-        info = ctrl.step(*robot.read_joint_state(), obs)
-        robot.write_torque(info.tau)
-        robot.step()
-        clearance = min(clearance, info.min_clearance)
-        now = robot.robot_world_contacts(table_geom)
-        contacts += len(now - touching)
-        touching = now
-    return {"clearance": clearance, "table_contacts": contacts,
-            "fallbacks": ctrl.counters.qp_fallbacks}  # fmt: skip
+    run = run_loop(ctrl, robot, scene.table_geom_id, steps, lambda i: Spheres(
+        (START + VELOCITY * i * cfg.control_period)[None], VELOCITY[None], np.zeros((1, 3)),
+        np.array([RADIUS])))  # fmt: skip
+    return {"clearance": run.clearance, "table_contacts": run.table_contacts,
+            "fallbacks": run.fallbacks}  # fmt: skip
 
 
 @pytest.fixture(scope="module")
