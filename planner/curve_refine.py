@@ -255,8 +255,11 @@ def refine_curve(field, m, lo, scale, P, Q, z, sub, box_lo, box_hi, centres, sq,
     e, lam, kept = e0, 1e-3, 0
     if N < 3:
         return cur, e0, e0, 0
+    stale = True  # the normal equations are not yet those of `cur` (a rejected step keeps them)
     for _ in range(iterations):
-        _normal_equations(F, J, N, sub, P, centres, sq, eta, diag, off, grad)
+        if stale:
+            _normal_equations(F, J, N, sub, P, centres, sq, eta, diag, off, grad)
+            stale = False
         _solve_step(diag, off, grad, lam, step)
         if not np.all(np.isfinite(step)):  # a singular block: damp harder
             lam *= 8.0
@@ -270,8 +273,9 @@ def refine_curve(field, m, lo, scale, P, Q, z, sub, box_lo, box_hi, centres, sq,
         et = _energy(Ft, P, sub, centres, sq, eta, gm)
         if et < e and not _enters_keep_out(Ft, P, centres, reach2):
             done = e - et < tolerance * e
-            cur[:], F[:], J[:] = trial, Ft, Jt
+            cur, trial, F, Ft, J, Jt = trial, cur, Ft, F, Jt, J  # the trial's become current
             e, lam, kept = et, max(lam / 3.0, 1e-7), kept + 1
+            stale = True
             if done:
                 break
         else:
