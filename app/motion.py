@@ -92,7 +92,7 @@ def _motion(
     g = sc.path
     settings = ReplanSettings(eta=g.eta, inflate=g.inflate, clearance=g.clearance,
                               keep_clear=g.keep_clear, plan_speed=g.plan_speed,
-                              horizon=g.horizon)  # fmt: skip
+                              horizon=g.horizon, refine_first=g.refine_first)  # fmt: skip
     replanner = Replanner(sp.planner, sp.goal, cfg.timing, settings)
     path = replanner.first_path(start_pose, obstacles)
     steps = max(1, round(g.replan_period / cfg.control_period))

@@ -102,7 +102,8 @@ class SkillWorld:
 
 def nominal_time(world: SkillWorld, start: np.ndarray, goal: np.ndarray) -> float:
     """Seconds the controller's path timing takes from `start` to `goal` without obstacles
-    (the first path the run would follow, timed by the same Ruckig limits, no robot)."""
+    (the first path as the skill's planner plans it, unrefined, timed by the same Ruckig
+    limits, no robot; the run sets out on its refinement, `path.refine_first`)."""
     from controller.path_timing import PathTiming
     from replanning.replanner import Replanner
 

@@ -140,6 +140,7 @@ class GeodesicPlanner:
         via: Sequence[np.ndarray] = (),
         half: int | None = None,
         warn: bool = True,
+        refine: int | None = None,
     ) -> Geodesic:
         """Geodesic from start to goal pose (P + Q values each: position, then unit quaternion
         w first), through the via poses in order. Searched in both half-planes' graphs, the
@@ -147,7 +148,11 @@ class GeodesicPlanner:
         path (a re-plan keeps to the half of the path it replaces: half the time, and the
         motion does not hop between the two clusters' decodings from one re-plan to the next).
         warn: check how well the model reconstructs each pose (Geodesic.warnings; a re-plan,
-        which has no one to tell, skips it)."""
+        which has no one to tell, skips it). refine: the refinement's steps for this query
+        (None: the planner's refine_iterations)."""
+        steps = self.refine_iterations if refine is None else int(refine)
+        if steps < 0:
+            raise ValueError(f"refine must be non-negative (got {refine})")
         poses = [self._check_pose(p, name) for p, name in
                  [(start, "start"), *((v, f"via {i}") for i, v in enumerate(via)),
                   (goal, "goal")]]  # fmt: skip
@@ -162,7 +167,7 @@ class GeodesicPlanner:
             if missed is not None:
                 unreachable = unreachable or missed
                 continue
-            geo = self._finish(legs, graph_length, sign, tuple(notes))
+            geo = self._finish(legs, graph_length, sign, tuple(notes), steps)
             if best is None or geo.length < best.length:
                 best = geo
             if half is not None:
@@ -172,7 +177,8 @@ class GeodesicPlanner:
         self._g = next(g for g in self._graphs if g.half == best.half)
         return best
 
-    def _finish(self, legs: list, graph_length: float, sign: int, notes: tuple) -> Geodesic:
+    def _finish(self, legs: list, graph_length: float, sign: int, notes: tuple,
+                refine: int) -> Geodesic:  # fmt: skip
         """The node paths of the legs on the active graph, shortcut, joined and smoothed.
         (The halves are compared on this, not on their node paths' lengths: on 2 of 10 random
         grasp pairs the half with the shorter node path gave the longer smooth path, by 15-23%.)"""
@@ -183,7 +189,7 @@ class GeodesicPlanner:
         points = np.concatenate([p for p, _ in smoothed])
         seg = np.concatenate([s for _, s in smoothed])
         vias = np.cumsum([len(p) for p, _ in smoothed])[:-1] - 1  # the via points' rows
-        return self._smooth(points, seg, graph_length, sign, notes, vias)
+        return self._smooth(points, seg, graph_length, sign, notes, vias, refine)
 
     def _codes(self, poses: list[np.ndarray]) -> np.ndarray:
         """(N, 2, d): the encoder means of each pose (x, q) and of (x, -q), in one call."""
@@ -323,14 +329,15 @@ class GeodesicPlanner:
 
     def _smooth(
         self, points: np.ndarray, seg: np.ndarray, graph_length: float, sign: int, notes,
-        vias: np.ndarray,
+        vias: np.ndarray, refine: int,
     ) -> Geodesic:  # fmt: skip
         """A monotone cubic (PCHIP) through the latent points and their segments' midpoints, on
         cumulative Riemannian length, decoded; the polyline instead if the curve enters a hard
         obstacle's keep-out. (Measured on 10 random grasp pairs: a natural cubic spline through
         the node path was within 5% of the spline-energy length on 5, this on 9.) Then, where
-        the curve lies in the graph's box, refined (_refined) between the fixed points `vias`
-        (rows of `points`), unless that enters a keep-out the curve kept."""
+        the curve lies in the graph's box, refined (_refined, `refine` steps; 0: not) between
+        the fixed points `vias` (rows of `points`), unless that enters a keep-out the curve
+        kept."""
         if len(points) == 1:
             points, seg = np.repeat(points, 2, axis=0), np.zeros(1)
         t = np.r_[0.0, np.cumsum(np.maximum(seg, 1e-12))]
@@ -347,10 +354,10 @@ class GeodesicPlanner:
                 break
         else:
             notes = (*notes, "the smoothed path enters an obstacle's keep-out distance")
-        if self.refine_iterations and self._g.inside(latent).all():
+        if refine and self._g.inside(latent).all():
             pieces = [np.vstack([za, latent[(u > ta) & (u < tb)], zb])
                       for (ta, za), (tb, zb) in pairwise(fixed)]  # fmt: skip
-            refined = self._refined(pieces)
+            refined = self._refined(pieces, refine)
             d_refined = self._g.interpolate(refined)
             if not self._g.violates_keep_out(d_refined.mu) or self._g.violates_keep_out(d.mu):
                 latent, d = refined, d_refined
@@ -364,10 +371,11 @@ class GeodesicPlanner:
             graph_length=float(graph_length), goal_sign=sign, half=self._g.half, warnings=notes,
         )  # fmt: skip
 
-    def _refined(self, pieces: list[np.ndarray]) -> np.ndarray:
+    def _refined(self, pieces: list[np.ndarray], steps: int) -> np.ndarray:
         """The latent curve given in pieces (each (k, 2), in the active graph's box, from one
         fixed point, the start or a via point, to the next), each refined into a discrete
-        geodesic (LatentGraph.refine), joined and resampled at even Riemannian length."""
+        geodesic (LatentGraph.refine, `steps` steps), joined and resampled at even Riemannian
+        length."""
         g = self._g
         frac = np.arange(REFINE_SUB) / REFINE_SUB  # the polyline's samples, as the refinement's
         dense = []
@@ -377,7 +385,7 @@ class GeodesicPlanner:
                             REFINE_MIN_SEGMENTS, REFINE_POINTS - 1)) + 1  # fmt: skip
             u = np.linspace(0.0, arc[-1], n)
             points = np.stack([np.interp(u, arc, piece[:, k]) for k in range(2)], axis=1)
-            points = g.refine(points, REFINE_SUB, self.refine_iterations)
+            points = g.refine(points, REFINE_SUB, steps)
             run = points[:-1, None] * (1.0 - frac)[:, None] + points[1:, None] * frac[:, None]
             dense.append(run.reshape(-1, 2))
         dense = np.vstack([*dense, pieces[-1][-1:]])

@@ -68,6 +68,9 @@ class ReplanSettings:
     # m/s: a sphere faster than this is left to the safety filter (None: every sphere is
     # planned round; docs/safety.md, "Reaching the goal", weighs the two)
     plan_speed: float | None = None
+    # steps of the refinement (planner.curve_refine) of a first path: the one a motion sets out
+    # on, and each new leg's (None: the planner's own refine_iterations, which re-plans use)
+    refine_first: int | None = None
 
 
 @dataclass
@@ -256,11 +259,12 @@ class Replanner:
 
     # ---- planning -------------------------------------------------------------------------
     def _plan(
-        self, start: np.ndarray, obstacles: Spheres, half: int | None = None
-    ) -> Geodesic | None:
+        self, start: np.ndarray, obstacles: Spheres, half: int | None = None,
+        refine: int | None = None,
+    ) -> Geodesic | None:  # fmt: skip
         """The geodesic from `start` with the hard keep-out, or with the soft metric alone when
         the keep-out walls the goal off; None (counted) when neither finds one. `half`: search
-        that half-plane's graph first (GeodesicPlanner.plan)."""
+        that half-plane's graph first; `refine`: the refinement's steps (GeodesicPlanner.plan)."""
         st, s = self.stats, self.settings
         index, near = self.near_spheres(start[:3], obstacles)
         self._shaped_by = {k: (tuple(c), r) for k, c, r in zip(index, near.position.tolist(),
@@ -271,7 +275,7 @@ class Replanner:
         for hard in (True, False) if len(spheres) else (False,):
             self.planner.set_obstacles(spheres, s.eta, hard=hard, clearance=s.clearance)
             try:
-                geo = self.planner.plan(start, self.goal, half=half, warn=False)
+                geo = self.planner.plan(start, self.goal, half=half, warn=False, refine=refine)
             except PlanningError:
                 continue
             st.hard += hard and len(spheres) > 0
@@ -283,7 +287,8 @@ class Replanner:
     def first_path(self, start: np.ndarray, obstacles: Spheres) -> PosePath:
         """The path from the start pose (raises PlanningError when there is none)."""
         t0 = time.perf_counter()
-        geo = self._plan(np.asarray(start, dtype=float), obstacles)
+        geo = self._plan(np.asarray(start, dtype=float), obstacles,
+                         refine=self.settings.refine_first)  # fmt: skip
         if geo is None:
             raise PlanningError("no geodesic from the start pose to the goal")
         p, q = blend_ends(geo, np.asarray(start, dtype=float), self.goal, self.settings.blend)

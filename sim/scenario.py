@@ -92,10 +92,13 @@ class GeodesicPath(StrictModel):
     # moved by its planner radius, and only until it has (controller.replanner.ReplanSettings)
     horizon: bool = True
     obstacle_metric: bool = True  # False: straight pose interpolation, no planner (a baseline)
-    # steps of the geodesic's refinement (planner.curve_refine) in the scenario's plans and
-    # re-plans; 0: none, as by default: with 10, fewer campaign runs came to the goal (the refined
-    # curves of consecutive re-plans differ more; docs/usage.md)
+    # steps of the geodesic's refinement (planner.curve_refine) in the scenario's re-plans; 0:
+    # none, as by default: with 10, fewer campaign runs came to the goal (the refined curves of
+    # consecutive re-plans differ more; docs/usage.md)
     refine_iterations: Annotated[int, Field(ge=0, le=100)] = 0
+    # the same for the path the arm sets out on (the first plan, and each new leg's): so the arm
+    # follows the refined geodesic wherever no obstacle makes a re-plan bend the path
+    refine_first: Annotated[int, Field(ge=0, le=100)] = 10
 
 
 class Replacement(StrictModel):

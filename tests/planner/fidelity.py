@@ -1,52 +1,35 @@
-"""How closely a planned path reproduces a demonstration (paper Sec. IV-A): mean distances after
-dynamic time warping, total rotation. Shared by the fidelity tests and the reports."""
+"""The path a geodesic scenario sets out on, for the fidelity tests (the measures themselves are
+planner.path_fidelity's)."""
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from planner.path_fidelity import dtw_distances, quat_angle_deg, total_rotation_deg
+
+__all__ = ["dtw_distances", "quat_angle_deg", "scenario_path", "total_rotation_deg"]
 
 
-@njit(cache=True)
-def _dtw_path_cost(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Matched index pairs (i, j) of the cheapest monotone alignment of a cost matrix (N, M)."""
-    n, m = cost.shape
-    acc = np.full((n + 1, m + 1), np.inf)
-    acc[0, 0] = 0.0
-    for i in range(1, n + 1):
-        for j in range(1, m + 1):
-            acc[i, j] = cost[i - 1, j - 1] + min(acc[i - 1, j], acc[i, j - 1], acc[i - 1, j - 1])
-    ii, jj = [n - 1], [m - 1]
-    i, j = n, m
-    while i > 1 or j > 1:
-        a, b, c = acc[i - 1, j - 1], acc[i - 1, j], acc[i, j - 1]
-        if a <= b and a <= c:
-            i, j = i - 1, j - 1
-        elif b <= c:
-            i -= 1
-        else:
-            j -= 1
-        ii.append(i - 1)
-        jj.append(j - 1)
-    return np.array(ii[::-1]), np.array(jj[::-1])
+def scenario_path(graph, mirror, start: np.ndarray, goal: np.ndarray, samples: int = 200):
+    """The path a geodesic scenario sets out on from `start` to `goal` with no obstacle near:
+    the skill's planner as app.geodesic_setup builds it (PATH_SAMPLES poses, both half-planes),
+    its first plan refined by the scenario default `path.refine_first`, the decoder's end
+    offsets faded out and the controller's PosePath fitted through it (Replanner.first_path).
+    Returns (positions (samples, 3), quaternions (samples, 4) at even arc length along that
+    PosePath, the Geodesic it was fitted to)."""
+    from app.geodesic_setup import PATH_SAMPLES
+    from controller.robot_config import load_robot_config
+    from geometry.spheres import Spheres
+    from planner.geodesic import GeodesicPlanner
+    from replanning.replanner import Replanner, ReplanSettings
+    from sim.scenario import GeodesicPath
 
-
-def quat_angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Rotation angle between unit quaternions (rows), either sign."""
-    c = np.clip(np.abs(np.sum(a * b, axis=-1)), 0.0, 1.0)
-    return np.degrees(2.0 * np.arccos(c))
-
-
-def dtw_distances(
-    pos_a: np.ndarray, quat_a: np.ndarray, pos_b: np.ndarray, quat_b: np.ndarray
-) -> tuple[float, float]:
-    """(mean position distance in metres, mean orientation distance in degrees) along the DTW
-    alignment of path a and path b, aligned on position."""
-    cost = np.linalg.norm(pos_a[:, None] - pos_b[None], axis=2)
-    i, j = _dtw_path_cost(cost)
-    return float(cost[i, j].mean()), float(quat_angle_deg(quat_a[i], quat_b[j]).mean())
-
-
-def total_rotation_deg(quat: np.ndarray) -> float:
-    """Rotation from the first orientation to the last."""
-    return float(quat_angle_deg(quat[0], quat[-1]))
+    planner = GeodesicPlanner(graph.vae, graph, samples=PATH_SAMPLES, mirror=mirror,
+                              refine_iterations=GeodesicPath.model_fields["refine_iterations"]
+                              .default)  # fmt: skip
+    planner.set_obstacles()
+    settings = ReplanSettings(refine_first=GeodesicPath.model_fields["refine_first"].default)
+    rp = Replanner(planner, goal, load_robot_config(None).timing, settings)
+    path = rp.first_path(start, Spheres.empty())
+    poses = path.poses(np.linspace(0.0, path.length, samples))
+    return poses[:, :3], poses[:, 3:], rp.geodesic

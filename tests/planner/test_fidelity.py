@@ -1,8 +1,9 @@
 """Paper Sec. IV-A on the shipped grasp and pour skills: the geodesic between a demonstration's
 first and last pose reproduces the demonstration (DTW distances), far better than the straight
 line in latent space (the Euclidean baseline); the grasp geodesics carry the demonstrated 90
-degree turn. The goal: every demo within 1.5 cm and 5 degrees; the figures are printed and
-the assertions say what holds."""
+degree turn. Measured on the path a geodesic scenario sets out on, the one the arm is commanded
+along where no obstacle bends it (tests.planner.fidelity.scenario_path). The goal: every demo
+within 1.5 cm and 5 degrees; the figures are printed and the assertions say what holds."""
 
 from __future__ import annotations
 
@@ -10,29 +11,25 @@ import numpy as np
 import pytest
 
 from model.dataset import load_dataset
-from planner.geodesic import GeodesicPlanner
 from planner.latent_graph import LatentGraph
 from tests.planner.conftest import PRETRAINED
-from tests.planner.fidelity import dtw_distances, total_rotation_deg
+from tests.planner.fidelity import dtw_distances, scenario_path, total_rotation_deg
 
 
 def fidelity(name: str, graph: LatentGraph, mirror: LatentGraph) -> np.ndarray:
     """Per demo of the shipped skill `name`: DTW position (m) and orientation (deg) distance of
-    the geodesic and of the straight latent line, total rotation of the geodesic and the demo."""
+    the scenario's path and of the straight latent line, total rotation of the path and the
+    demo."""
     vae = graph.vae
-    planner = GeodesicPlanner(vae, graph, samples=200, mirror=mirror)
-    planner.set_obstacles()
     ds = load_dataset(PRETRAINED / f"{name}.npz")
     rows = []
     for r in ds.demo_slices():
         x, q = ds.position[r], ds.orientation[r]
-        geo = planner.plan(np.r_[x[0], q[0]], np.r_[x[-1], q[-1]])
-        assert not geo.warnings
+        pos, quat, geo = scenario_path(graph, mirror, np.r_[x[0], q[0]], np.r_[x[-1], q[-1]])
         z0, z1 = geo.latent[0], geo.latent[-1]
         line = vae.decode(z0 + np.outer(np.linspace(0.0, 1.0, 200), z1 - z0))
-        rows.append((*dtw_distances(geo.position, geo.orientation, x, q),
-                     *dtw_distances(line.mu, line.m, x, q),
-                     total_rotation_deg(geo.orientation), total_rotation_deg(q)))  # fmt: skip
+        rows.append((*dtw_distances(pos, quat, x, q), *dtw_distances(line.mu, line.m, x, q),
+                     total_rotation_deg(quat), total_rotation_deg(q)))  # fmt: skip
     res = np.array(rows)
     print(f"\n{name}: demo  geodesic mm deg | straight latent line mm deg | rotation geo / demo")
     for k, (gp, gq, lp, lq, rg, rd) in enumerate(res):

@@ -2,7 +2,8 @@
 pour pose over cup j, for all 9 pairs. The figures are printed. The goal: for every pair
 a geodesic exist that stays within 3 cm of the demonstrations: the direct geodesic does, for
 all 9 (the pour model trained with seed 0 left can 2 to cups 0 and 1 up to 38 mm off, where
-groups 2's and 1's carries run 7-10 cm apart; configs/skills/pour.yaml). The geodesics through
+groups 2's and 1's carries run 7-10 cm apart; configs/skills/pour.yaml), measured on the path a
+geodesic scenario sets out on (tests.planner.fidelity.scenario_path). The geodesics through
 a via point where group i's and group j's demonstrations meet (the crossing) stay within 3 cm
 too. Asserted: each geodesic ends at its cup in the pouring orientation."""
 
@@ -15,7 +16,7 @@ from scipy.spatial import cKDTree
 from model.dataset import load_dataset
 from planner.geodesic import GeodesicPlanner
 from tests.planner.conftest import PRETRAINED
-from tests.planner.fidelity import quat_angle_deg
+from tests.planner.fidelity import quat_angle_deg, scenario_path
 
 CANS = [(0.283, 0.238), (0.398, 0.334), (0.513, 0.431)]  # configs/skills/pour.yaml, can 0-2
 GRASP_HEIGHT = 0.10
@@ -25,11 +26,11 @@ GRASP_HEIGHT = 0.10
 def pour(pour_graph, pour_mirror):
     planner = GeodesicPlanner(pour_graph.vae, pour_graph, samples=200, mirror=pour_mirror)
     planner.set_obstacles()
-    return planner, load_dataset(PRETRAINED / "pour.npz")
+    return planner, load_dataset(PRETRAINED / "pour.npz"), (pour_graph, pour_mirror)
 
 
 def test_every_can_to_every_cup(pour):
-    planner, ds = pour
+    planner, ds, graphs = pour
     tree = cKDTree(ds.position)
     demos = ds.demo_slices()
     first_of_group = {int(ds.group[r[0]]): r for r in reversed(demos)}
@@ -41,11 +42,13 @@ def test_every_can_to_every_cup(pour):
         for j in range(len(CANS)):
             end = first_of_group[j][-1]
             goal = np.r_[ds.position[end], ds.orientation[end]]
-            geo = planner.plan(start, goal)
+            pos, quat, geo = scenario_path(*graphs, start, goal)
             _reaches(geo, goal)
+            assert np.linalg.norm(pos[-1] - goal[:3]) < 1e-6
+            assert quat_angle_deg(quat[-1], goal[3:]) < 1e-3
             z0, z1 = geo.latent[0], geo.latent[-1]
             line = planner.vae.decode_position(z0 + np.outer(np.linspace(0, 1, 200), z1 - z0))
-            d_geo, d_line = tree.query(geo.position)[0], tree.query(line)[0]
+            d_geo, d_line = tree.query(pos)[0], tree.query(line)[0]
             far.append(d_geo.max())
             lines.append(
                 f"  can {i} -> cup {j}: largest distance to the data {1e3 * d_geo.max():.1f} mm"

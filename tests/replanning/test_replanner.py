@@ -75,6 +75,31 @@ def test_first_path_starts_and_ends_at_the_poses(grasp):
     assert rp.stats.replans == 1 and rp.stats.failed == 0
 
 
+def test_the_first_path_is_refined_by_its_own_steps_and_re_plans_by_the_planners(grasp,
+                                                                                 monkeypatch):
+    """refine_first refines the path a motion sets out on (as a scenario's `path.refine_first`),
+    while re-plans keep the planner's own refine_iterations (here 0: the graph's smoothed path,
+    as a scenario's re-plans by default)."""
+    planner, start, goal, limits = grasp
+    monkeypatch.setattr(planner, "refine_iterations", 0)
+    planner.set_obstacles()
+    unrefined = planner.plan(start, goal, warn=False)
+    refined = planner.plan(start, goal, warn=False, refine=10)
+    assert not np.array_equal(unrefined.latent, refined.latent)
+    assert refined.length < unrefined.length
+    rp = Replanner(planner, goal, limits, ReplanSettings(inflate=0.05, refine_first=10))
+    old = rp.first_path(start, Spheres.empty())
+    assert np.array_equal(rp.geodesic.latent, refined.latent)
+    refines = []  # the refinement's calls, on either half-plane's graph
+    for g in planner.graphs:
+        monkeypatch.setattr(g, "refine", lambda *a, real=g.refine, **k: refines.append(1)
+                            or real(*a, **k))  # fmt: skip
+    new = rp.replan(0.25 * old.length, 0.1, obstacle(pose(old, 0.6 * old.length)[:3]))
+    assert new is not None and not refines
+    with pytest.raises(ValueError, match="refine must be non-negative"):
+        planner.plan(start, goal, refine=-1)
+
+
 def test_replan_joins_without_a_jump_and_bends_around_the_obstacle(grasp):
     planner, start, goal, limits = grasp
     rp = Replanner(planner, goal, limits, ReplanSettings(inflate=0.05))
