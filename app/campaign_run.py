@@ -40,8 +40,8 @@ RETREAT_TOLERANCE = 0.005  # m/s: a retreat speed below minus this, the sphere o
 HELD_SHARE = 0.5  # a run whose QP obstacle rows bound in more of its steps was held by spheres
 LIMIT_LOCK = 0.02  # rad: a joint this near the QP's joint-limit bound at the end is locked there
 HELD_AT_SLACK = 0.01  # m beyond the margin: a sphere this near a link at the end holds it there
-STOP_REASONS = ("touched", "goal_occupied", "pushed_off", "joint_limit", "walled_off", "held",
-                "slowed")
+STOP_REASONS = ("touched", "goal_occupied", "pushed_off", "off_branch", "joint_limit", "walled_off",
+                "held", "slowed")
 
 
 def rest_positions(sc: Scenario) -> list[tuple[int, np.ndarray]]:
@@ -232,15 +232,30 @@ def held_at(log: dict[str, np.ndarray], cfg: RobotConfig, margin: float) -> str:
     return cfg.capsules[j].label if gaps[k, j] < margin + HELD_AT_SLACK else ""
 
 
+def reaches_goal_from(q: np.ndarray, goal: np.ndarray, cfg: RobotConfig) -> bool:
+    """Whether IK from configuration q finds the goal pose within the QP's joint-limit bounds
+    (JointPositionLimit: the URDF's less joint_limit_margin)."""
+    bound = JointPositionLimit(cfg)
+    try:
+        solve_ik(build_robot_model(cfg), goal[:3], quat_to_matrix(goal[3:]), q, bound.lo, bound.hi)
+    except IKError:
+        return False
+    return True
+
+
 def stop_reason(summary: dict[str, Any], log: dict[str, np.ndarray], cfg: RobotConfig,
-                occupied: bool, arrived: bool = False) -> str:  # fmt: skip
+                occupied: bool, arrived: bool = False,
+                goal: np.ndarray | None = None) -> str:  # fmt: skip
     """Why a run that did not reach the goal stopped short, the first that applies:
     `touched` (a sphere or the table touched a link), `goal_occupied` (`occupied`, the run's
     `goal_occupied`: the goal could not be held safely at its end), `pushed_off` (`arrived`:
     the TCP had been at the goal and was not at the end; at the goal the command holds still,
     so what moved the arm off was the QP keeping it from a sphere), `joint_limit` (a joint
     ended within LIMIT_LOCK of the QP's joint-limit bound: the arm, pushed or steered there,
-    cannot follow the command that way), `walled_off` (the QP's obstacle rows held the arm
+    cannot follow the command that way; `off_branch` if moreover IK finds the `goal` within
+    those bounds from the run's first configuration but not from its last: the arm was pushed
+    into a branch of its redundancy from which no configuration near it reaches the goal, so
+    no Cartesian command brings it there), `walled_off` (the QP's obstacle rows held the arm
     back in more than HELD_SHARE of the steps while most re-plans found the goal walled off by
     the keep-out and ran through the sphere), `held` (held back that long by a sphere the path
     goes past or through), `slowed` (neither: the command, slowed by re-plans and by waiting
@@ -253,6 +268,9 @@ def stop_reason(summary: dict[str, Any], log: dict[str, np.ndarray], cfg: RobotC
         return "pushed_off"
     q, bound = log["q"][-1], JointPositionLimit(cfg)  # the QP's joint-limit bounds
     if np.any(q - bound.lo < LIMIT_LOCK) or np.any(bound.hi - q < LIMIT_LOCK):
+        if (goal is not None and reaches_goal_from(log["q"][0], goal, cfg)
+                and not reaches_goal_from(q, goal, cfg)):  # fmt: skip
+            return "off_branch"
         return "joint_limit"
     c, p = summary["control"], summary["planner"]
     if c["qp_obstacle_active_steps"] <= HELD_SHARE * max(c["steps"], 1):
@@ -336,7 +354,7 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         goal_reached=s["goal_reached"],
         goal_occupied=occupied,
         stop_reason="" if s["goal_reached"] else stop_reason(s, log, cfg, occupied,
-                                                             arrived is not None),
+                                                             arrived is not None, goal),
         held_at=held_at(log, cfg, sc.safety_margin),
         goal_error_m=s["goal_position_error_m"],
         goal_error_deg=s["goal_orientation_error_deg"],

@@ -247,6 +247,33 @@ def test_a_run_that_stops_short_says_why(robot_cfg):
     assert why(posture, active=30, soft=8) == "slowed"
 
 
+def test_an_arm_pushed_off_its_branch_is_told_from_one_at_a_limit(robot_cfg):
+    """pour_s52_r0016 of the campaign: a sphere crossing at 0.94 m/s came to rest beside the
+    elbow, which swung joint 1 from -0.3 to its limit while the TCP kept to the path; the arm
+    ended locked at joints 1 and 5, 43 mm short, the sphere 12 cm away. From there IK finds no
+    goal configuration within the joint bounds, from the start it does: `off_branch`. The same
+    lock with the arm where IK from it does reach the goal stays `joint_limit`."""
+    import numpy as np
+
+    from app.campaign_run import reaches_goal_from, stop_reason
+
+    first = np.array([0.005685, 0.960594, 0.115380, -1.498986, 1.563360, 1.697679, -1.679867])
+    last = np.array([-2.8473, -1.592731, 1.637942, -2.497247, 2.8473, 0.197999, 0.740493])
+    goal = np.array([0.356476, -0.301619, 0.263193, 0.693805, -0.618862, 0.343395, -0.133132])
+    assert reaches_goal_from(first, goal, robot_cfg)
+    assert not reaches_goal_from(last, goal, robot_cfg)
+    s = {"collisions": 0, "table_contacts": 0, "control": {"steps": 100,
+         "qp_obstacle_active_steps": 0}, "planner": {"hard": 10, "soft_only": 0}}  # fmt: skip
+    assert stop_reason(s, {"q": np.stack([first, last])}, robot_cfg, False, False, goal) == (
+        "off_branch")
+    assert stop_reason(s, {"q": np.stack([first, last])}, robot_cfg, False, False) == "joint_limit"
+    locked = first.copy()
+    locked[4] = robot_cfg.position_max[4] - robot_cfg.qp.joint_limit_margin
+    assert reaches_goal_from(locked, goal, robot_cfg)
+    assert stop_reason(s, {"q": np.stack([first, locked])}, robot_cfg, False, False, goal) == (
+        "joint_limit")
+
+
 def test_held_at_names_the_link_a_sphere_holds_at_the_end(robot_cfg):
     """A sphere just beyond the margin of the hand at the last step holds the hand; the same
     sphere a centimetre and more farther out, or no sphere, holds nothing."""
