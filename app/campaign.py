@@ -13,9 +13,7 @@ from __future__ import annotations
 import csv
 import json
 from collections import Counter
-from collections.abc import Callable, Generator
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from multiprocessing import get_context
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +21,7 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
+from app.job_pool import run_jobs
 from model.atomic_file import atomic_target
 
 # m/s: the obstacle speed up to which the controller keeps the margin (docs/safety.md says why)
@@ -110,7 +109,8 @@ def draw_campaign(world, runs: int, seed: int, out: Path, first: int = 0) -> lis
     return jobs
 
 
-def _job_row(job: dict, out: str) -> dict[str, Any]:
+def job_row(job: dict, out: str) -> dict[str, Any]:
+    """Run one drawn scenario (a job of draw_campaign) into `out`/runs: its table row."""
     from app.campaign_run import run_one
 
     name = Path(job["file"]).stem
@@ -118,48 +118,6 @@ def _job_row(job: dict, out: str) -> dict[str, Any]:
                   GUARANTEED_SPEED, job.get("robot"))  # fmt: skip
     row.update(index=job["index"], start_kind=job["start_kind"], motions=job["motions"])
     return row
-
-
-def _init_worker() -> None:
-    """One BLAS/OpenMP thread per worker: the runs fill the cores, not the threads."""
-    from threadpoolctl import threadpool_limits
-
-    threadpool_limits(1)
-
-
-def run_local(jobs: list[dict], out: Path, workers: int) -> Generator[dict, None, None]:
-    """Rows as they finish, `workers` runs at a time in fresh processes (spawned: no forked
-    locks of the parent's threads). Closed early, it cancels the runs not yet started and waits
-    for those running."""
-    pool = ProcessPoolExecutor(workers, mp_context=get_context("spawn"),
-                               initializer=_init_worker)  # fmt: skip
-    try:
-        futures = [pool.submit(_job_row, j, str(out)) for j in jobs]
-        for f in as_completed(futures):
-            yield f.result()
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
-
-
-def run_ray(jobs: list[dict], out: Path, address: str, num_cpus: int | None = None
-            ) -> Generator[dict, None, None]:  # fmt: skip
-    """Rows as they finish, each run a Ray task of one CPU on the cluster at `address`
-    (`auto`: the one this machine belongs to; `local`: a new one on this machine, of `num_cpus`
-    CPUs). Every node needs geoskill installed and `out` on a shared file system."""
-    import ray
-
-    if address == "local":
-        ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
-    else:
-        ray.init(address=address, include_dashboard=False, log_to_driver=False)
-    try:
-        task = ray.remote(num_cpus=1)(_job_row)
-        pending = [task.remote(j, str(out)) for j in jobs]
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            yield ray.get(done[0])
-    finally:
-        ray.shutdown()
 
 
 def summarise_campaign(rows: list[dict], guaranteed_speed: float = GUARANTEED_SPEED) -> dict:
@@ -328,7 +286,7 @@ def run_campaign(world, runs: int, seed: int, out: Path, workers: int = 2,
     is raised."""
     skill = world.skill
     jobs = draw_campaign(world, runs, seed, out)
-    rows_iter = run_ray(jobs, out, ray_address) if ray_address else run_local(jobs, out, workers)
+    rows_iter = run_jobs(job_row, jobs, str(out), workers=workers, ray_address=ray_address)
     rows: list[dict] = []
     try:
         for row in tqdm(rows_iter, total=len(jobs), desc=f"campaign {skill}", unit="run",

@@ -1,6 +1,7 @@
 """`geoskill train` and `geoskill plot`: learn a skill's manifold, draw its latent space.
 
     geoskill train (--skill NAME | --data FILE.npz) --out MODEL.pt [--epochs N] [--seed N]
+    geoskill train ... --seeds 0-4 [--folds K] [--candidates DIR] [--workers 2] [--ray ADDRESS]
     geoskill plot --model MODEL.pt --out FIG.png [--data FILE.npz]
 
 Bad input gets one line naming the argument or file and the reason, exit code 2, and no output.
@@ -32,7 +33,19 @@ def train_main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--out", type=Path, required=True, help="checkpoint to write (.pt)")
     p.add_argument("--epochs", type=int, default=None, help="phase-1 epochs (default: config)")
-    p.add_argument("--seed", type=int, default=None, help="default: the config's seed")
+    seeding = p.add_mutually_exclusive_group()
+    seeding.add_argument("--seed", type=int, default=None, help="default: the config's seed")
+    seeding.add_argument("--seeds", default=None, metavar="0-4",
+                         help="train these seeds and keep the one that does best on held-out "
+                              "demos (app/seed_selection.py)")  # fmt: skip
+    p.add_argument("--folds", type=int, default=None,
+                   help="with --seeds: held-out folds (default: leave one demo out)")
+    p.add_argument("--candidates", type=Path, default=None, metavar="DIR",
+                   help="with --seeds: also write every seed's model, DIR/<skill>_seed<N>.pt")
+    p.add_argument("--workers", type=int, default=2, help="with --seeds: trainings at a time")
+    p.add_argument("--ray", metavar="ADDRESS", default=None,
+                   help="with --seeds: train on this Ray cluster (auto: the one this machine "
+                        "is in)")  # fmt: skip
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
     from model.config_io import ConfigError
@@ -44,6 +57,21 @@ def train_main(argv: list[str] | None = None) -> int:
         return _fail(prog, f"--epochs: must be at least 1 (got {args.epochs})")
     if args.seed is not None and args.seed < 0:
         return _fail(prog, f"--seed: must be a non-negative integer (got {args.seed})")
+    seeds = None
+    if args.seeds is not None:
+        from app.seed_selection import parse_seeds
+
+        try:
+            seeds = parse_seeds(args.seeds)
+        except ValueError as exc:
+            return _fail(prog, f"--seeds: {exc}")
+    elif args.folds is not None or args.ray is not None or args.candidates is not None:
+        return _fail(prog, "--folds, --candidates and --ray go with --seeds")
+    if args.candidates is not None and args.candidates.exists() and (
+            not args.candidates.is_dir() or any(args.candidates.iterdir())):  # fmt: skip
+        return _fail(prog, f"--candidates: {args.candidates} is not an empty folder")
+    if args.workers < 1:
+        return _fail(prog, f"--workers: must be at least 1 (got {args.workers})")
     if why := output_problem("--out", args.out, ".pt"):
         return _fail(prog, why)
     try:
@@ -59,8 +87,20 @@ def train_main(argv: list[str] | None = None) -> int:
     from model.checkpoint import save_checkpoint
     from model.training import format_report, train
 
+    every: dict = {}  # with --seeds: each seed's model and report
     try:
-        model, report = train(ds, skill, args.epochs, args.seed, progress=not args.quiet)
+        if seeds is None:
+            model, report = train(ds, skill, args.epochs, args.seed, progress=not args.quiet)
+        else:
+            from app.seed_selection import demo_folds, format_selection, select
+
+            try:
+                folds = demo_folds(ds.n_demos, args.folds)
+            except ValueError as exc:
+                return _fail(prog, f"--folds: {exc}")
+            model, report, every = select(ds, skill, seeds, folds, args.epochs, args.workers,
+                                          args.ray, progress=not args.quiet)  # fmt: skip
+            print(format_selection(report["selection"]))
     except FloatingPointError as exc:  # a numerical fault, not bad input: no checkpoint
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 1
@@ -70,6 +110,13 @@ def train_main(argv: list[str] | None = None) -> int:
         save_checkpoint(args.out, model, skill, report)
     except OSError as exc:
         return _fail(prog, f"--out: {args.out}: cannot write ({exc})")
+    if args.candidates is not None:
+        try:
+            args.candidates.mkdir(parents=True, exist_ok=True)
+            for seed, (m, r) in sorted(every.items()):
+                save_checkpoint(args.candidates / f"{skill.name}_seed{seed}.pt", m, skill, r)
+        except OSError as exc:
+            return _fail(prog, f"--candidates: {args.candidates}: cannot write ({exc})")
     print(format_report(report))
     return 0
 

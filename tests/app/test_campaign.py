@@ -15,6 +15,7 @@ import yaml
 from app import campaign
 from app.campaign_cli import campaign_main
 from app.campaign_run import STOP_REASONS
+from app.job_pool import run_ray
 from sim.scenario import load_scenario
 
 pytestmark = pytest.mark.xdist_group("campaign")  # one worker: the campaign fills both cores
@@ -113,7 +114,8 @@ def test_a_run_through_ray_is_the_same_run(small_campaign, tmp_path):
     """Two scenarios through a local Ray cluster of 2 CPUs give the rows of the local runs."""
     rows = small_campaign["grasp"][1]
     jobs = campaign.draw_campaign(campaign.skill_world("grasp"), 2, RUNS["grasp"][1], tmp_path)
-    got = sorted(campaign.run_ray(jobs, tmp_path, "local", num_cpus=2), key=lambda r: r["index"])
+    got = sorted(run_ray(campaign.job_row, jobs, "local", str(tmp_path), num_cpus=2),
+                 key=lambda r: r["index"])  # fmt: skip
     for r, ref in zip(got, rows[:2], strict=True):
         for key in ("outcome", "min_clearance_m", "goal_error_m", "qp_fallbacks", "collisions"):
             assert r[key] == ref[key], key
