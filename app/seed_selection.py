@@ -76,9 +76,10 @@ def subset(ds: DemoDataset, demos: list[int], keep: bool) -> DemoDataset:
 
 
 def held_out_figures(model, ds: DemoDataset, demos: list[int]) -> list[dict[str, float]]:
-    """FIGURES of the demos (positions in demo_slices()) for a model not trained on them."""
+    """FIGURES of the demos (positions in demo_slices()) for a model not trained on them; the DTW
+    distances are inf where the planner finds no geodesic between a demo's ends."""
     from model.training import reconstruction_errors
-    from planner.geodesic import GeodesicPlanner
+    from planner.geodesic import GeodesicPlanner, PlanningError
     from planner.latent_graph import LatentGraph
     from planner.numpy_vae import NumpyVAE
     from planner.path_fidelity import dtw_distances
@@ -91,8 +92,11 @@ def held_out_figures(model, ds: DemoDataset, demos: list[int]) -> list[dict[str,
     for k in demos:
         x, q = ds.position[slices[k]], ds.orientation[slices[k]]
         pos_err, deg_err = reconstruction_errors(model, x, q)
-        geo = planner.plan(np.r_[x[0], q[0]], np.r_[x[-1], q[-1]], warn=False)
-        dtw_pos, dtw_deg = dtw_distances(geo.position, geo.orientation, x, q)
+        try:
+            geo = planner.plan(np.r_[x[0], q[0]], np.r_[x[-1], q[-1]], warn=False)
+            dtw_pos, dtw_deg = dtw_distances(geo.position, geo.orientation, x, q)
+        except PlanningError:  # no geodesic between the demo's ends: the worst there is
+            dtw_pos = dtw_deg = math.inf
         out.append({"demo": int(k), "recon_pos": float(pos_err.mean()),
                     "recon_rad": math.radians(float(deg_err.mean())), "dtw_pos": dtw_pos,
                     "dtw_rad": math.radians(dtw_deg)})  # fmt: skip
