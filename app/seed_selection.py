@@ -17,8 +17,10 @@ spread + (reconstruction + DTW orientation error in radians), spread being the R
 dataset's positions: lengths relative to the skill's size, so that the choice does not depend on
 the data's units, and a radian of orientation error weighing as much as an error of the data's
 spread. The lowest score wins; every seed's figures go into the chosen checkpoint's report
-(`selection`). The jobs (seeds x (folds + 1) trainings) run on the local cores or on a Ray
-cluster (app.job_pool).
+(`selection`), with each full model's worst DTW on its own demos beside them (what the skill's
+acceptance tests judge: a seed can generalise best and still reproduce its own demos worst).
+The jobs (seeds x (folds + 1) trainings) run on the local cores or on a Ray cluster
+(app.job_pool).
 """
 
 from __future__ import annotations
@@ -130,8 +132,9 @@ def run_job(job: Job, ds: DemoDataset, skill: SkillConfig, epochs: int | None) -
 
     data = ds if job.fold is None else subset(ds, list(job.held_out), keep=False)
     model, report = train(data, skill, epochs, job.seed, progress=False)
-    if job.fold is None:
-        return {"job": job, "model": model, "report": report}
+    if job.fold is None:  # measured on its own demos too: what the acceptance tests judge
+        own = held_out_figures(model, ds, list(range(ds.n_demos)))
+        return {"job": job, "model": model, "report": report, "own": own}
     return {"job": job, "figures": held_out_figures(model, ds, list(job.held_out))}
 
 
@@ -143,12 +146,17 @@ def selection_jobs(seeds: list[int], folds: list[list[int]]) -> list[Job]:
 
 def summarise(results: list[dict[str, Any]], ds: DemoDataset, folds: list[list[int]]
               ) -> tuple[int, dict[str, Any]]:  # fmt: skip
-    """(the chosen seed, the `selection` entry of its report) from every job's result."""
+    """(the chosen seed, the `selection` entry of its report) from every job's result. Beside
+    each seed's held-out figures, its full model's worst geodesic DTW on the demos it was
+    trained on (`own_worst_dtw_pos`, `own_worst_dtw_rad`), which the criterion does not use."""
     size = spread(ds)
     per_seed: dict[int, list[dict[str, float]]] = {}
+    own: dict[int, list[dict[str, float]]] = {}
     for r in results:
         if "figures" in r:
             per_seed.setdefault(r["job"].seed, []).extend(r["figures"])
+        if "own" in r:
+            own[r["job"].seed] = r["own"]
     table = {}
     for seed, figs in sorted(per_seed.items()):
         figs = sorted(figs, key=lambda f: f["demo"])
@@ -156,6 +164,9 @@ def summarise(results: list[dict[str, Any]], ds: DemoDataset, folds: list[list[i
         table[str(seed)] = {"score": score(figs, size), **means,
                             "worst_dtw_pos": max(f["dtw_pos"] for f in figs),
                             "worst_dtw_rad": max(f["dtw_rad"] for f in figs)}  # fmt: skip
+        if seed in own:
+            table[str(seed)].update(own_worst_dtw_pos=max(f["dtw_pos"] for f in own[seed]),
+                                    own_worst_dtw_rad=max(f["dtw_rad"] for f in own[seed]))
     chosen = min(per_seed, key=lambda s: (table[str(s)]["score"], s))
     return chosen, {"criterion": CRITERION, "spread": size, "folds": len(folds),
                     "chosen_seed": chosen, "seeds": table}  # fmt: skip
@@ -171,9 +182,17 @@ def format_selection(selection: dict[str, Any]) -> str:
             f"  seed {seed}: score {t['score']:.4f}  reconstruction {t['recon_pos']:.4g} / "
             f"{math.degrees(t['recon_rad']):.2f} deg  geodesic DTW {t['dtw_pos']:.4g} / "
             f"{math.degrees(t['dtw_rad']):.2f} deg (worst {t['worst_dtw_pos']:.4g} / "
-            f"{math.degrees(t['worst_dtw_rad']):.2f} deg){mark}"
+            f"{math.degrees(t['worst_dtw_rad']):.2f} deg){own_worst(t)}{mark}"
         )
     return "\n".join(lines)
+
+
+def own_worst(t: dict[str, float]) -> str:
+    """`; on its own demos worst ...` for a seed's table entry that has those figures."""
+    if "own_worst_dtw_pos" not in t:
+        return ""
+    return (f"; on its own demos, worst {t['own_worst_dtw_pos']:.4g} / "
+            f"{math.degrees(t['own_worst_dtw_rad']):.2f} deg")
 
 
 def select(ds: DemoDataset, skill: SkillConfig, seeds: list[int], folds: list[list[int]],

@@ -75,7 +75,8 @@ def test_the_kept_model_is_the_best_seeds_full_model_and_every_seed_is_recorded(
     scores = {int(s): t["score"] for s, t in sel["seeds"].items()}
     assert sel["chosen_seed"] == min(scores, key=scores.get) == report["seed"]
     for t in sel["seeds"].values():
-        assert all(np.isfinite(t[k]) and t[k] > 0 for k in ("recon_pos", "dtw_pos", "dtw_rad"))
+        assert all(np.isfinite(t[k]) and t[k] > 0 for k in ("recon_pos", "dtw_pos", "dtw_rad",
+                                                             "own_worst_dtw_pos"))  # fmt: skip
     # the shipped model is the chosen seed trained on every demo, as `--seed` would train it
     ds = load_dataset(toy_npz)
     alone, _ = train(ds, skill, EPOCHS, report["seed"], progress=False)
