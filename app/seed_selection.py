@@ -77,9 +77,10 @@ def subset(ds: DemoDataset, demos: list[int], keep: bool) -> DemoDataset:
                        None if ds.group is None else ds.group[rows])  # fmt: skip
 
 
-def held_out_figures(model, ds: DemoDataset, demos: list[int]) -> list[dict[str, float]]:
-    """FIGURES of the demos (positions in demo_slices()) for a model not trained on them; the DTW
-    distances are inf where the planner finds no geodesic between a demo's ends."""
+def demo_figures(model, ds: DemoDataset, demos: list[int]) -> list[dict[str, float]]:
+    """FIGURES of a model on the demos (positions in demo_slices()): held out from its training
+    (the criterion's), or its own (what the acceptance tests judge); the DTW distances are inf
+    where the planner finds no geodesic between a demo's ends."""
     from model.training import reconstruction_errors
     from planner.geodesic import GeodesicPlanner, PlanningError
     from planner.latent_graph import LatentGraph
@@ -133,9 +134,9 @@ def run_job(job: Job, ds: DemoDataset, skill: SkillConfig, epochs: int | None) -
     data = ds if job.fold is None else subset(ds, list(job.held_out), keep=False)
     model, report = train(data, skill, epochs, job.seed, progress=False)
     if job.fold is None:  # measured on its own demos too: what the acceptance tests judge
-        own = held_out_figures(model, ds, list(range(ds.n_demos)))
+        own = demo_figures(model, ds, list(range(ds.n_demos)))
         return {"job": job, "model": model, "report": report, "own": own}
-    return {"job": job, "figures": held_out_figures(model, ds, list(job.held_out))}
+    return {"job": job, "figures": demo_figures(model, ds, list(job.held_out))}
 
 
 def selection_jobs(seeds: list[int], folds: list[list[int]]) -> list[Job]:

@@ -32,12 +32,6 @@ def _dtw_path_cost(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.array(ii[::-1]), np.array(jj[::-1])
 
 
-def quat_angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Rotation angle between unit quaternions (rows), either sign."""
-    c = np.clip(np.abs(np.sum(a * b, axis=-1)), 0.0, 1.0)
-    return np.degrees(2.0 * np.arccos(c))
-
-
 def orientation_angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Angle between orientations (rows), either sign: the rotation angle of unit quaternions
     (Q = 4), the angle between the axes of other unit vectors (the toy's S^2), as
@@ -59,4 +53,3 @@ def dtw_distances(
 def total_rotation_deg(quat: np.ndarray) -> float:
     """Rotation from the first orientation to the last."""
     return float(orientation_angle_deg(quat[0], quat[-1]))
-

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.path_fidelity import dtw_distances, quat_angle_deg, total_rotation_deg
+from planner.path_fidelity import dtw_distances, orientation_angle_deg, total_rotation_deg
 
-__all__ = ["dtw_distances", "quat_angle_deg", "scenario_path", "total_rotation_deg"]
+__all__ = ["dtw_distances", "orientation_angle_deg", "scenario_path", "total_rotation_deg"]
 
 
 def scenario_path(graph, mirror, start: np.ndarray, goal: np.ndarray, samples: int = 200):

@@ -16,7 +16,7 @@ from scipy.spatial import cKDTree
 from model.dataset import load_dataset
 from planner.geodesic import GeodesicPlanner
 from tests.planner.conftest import PRETRAINED
-from tests.planner.fidelity import quat_angle_deg, scenario_path
+from tests.planner.fidelity import orientation_angle_deg, scenario_path
 
 CANS = [(0.283, 0.238), (0.398, 0.334), (0.513, 0.431)]  # configs/skills/pour.yaml, can 0-2
 GRASP_HEIGHT = 0.10
@@ -45,7 +45,7 @@ def test_every_can_to_every_cup(pour):
             pos, quat, geo = scenario_path(*graphs, start, goal)
             _reaches(geo, goal)
             assert np.linalg.norm(pos[-1] - goal[:3]) < 1e-6
-            assert quat_angle_deg(quat[-1], goal[3:]) < 1e-3
+            assert orientation_angle_deg(quat[-1], goal[3:]) < 1e-3
             z0, z1 = geo.latent[0], geo.latent[-1]
             line = planner.vae.decode_position(z0 + np.outer(np.linspace(0, 1, 200), z1 - z0))
             d_geo, d_line = tree.query(pos)[0], tree.query(line)[0]
@@ -70,7 +70,7 @@ def test_every_can_to_every_cup(pour):
 def _reaches(geo, goal: np.ndarray) -> None:
     assert not geo.warnings
     assert np.linalg.norm(geo.position[-1] - goal[:3]) < 0.02
-    assert quat_angle_deg(geo.orientation[-1], goal[3:]) < 5.0
+    assert orientation_angle_deg(geo.orientation[-1], goal[3:]) < 5.0
 
 
 def crossing(ds, i: int, j: int) -> int:
@@ -78,5 +78,5 @@ def crossing(ds, i: int, j: int) -> int:
     degree of orientation between them."""
     rows = [np.concatenate([r for r in ds.demo_slices() if ds.group[r[0]] == g]) for g in (i, j)]
     dist, nearest = cKDTree(ds.position[rows[1]]).query(ds.position[rows[0]])
-    deg = quat_angle_deg(ds.orientation[rows[0]], ds.orientation[rows[1][nearest]])
+    deg = orientation_angle_deg(ds.orientation[rows[0]], ds.orientation[rows[1][nearest]])
     return int(rows[0][np.argmin(dist + 1e-3 * deg)])
