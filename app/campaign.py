@@ -102,8 +102,9 @@ def draw_campaign(world, runs: int, seed: int, out: Path, first: int = 0) -> lis
                 f"replay: run-controller --scenario {file.name}\n"
                 + yaml.safe_dump(sc, sort_keys=False, default_flow_style=None, width=100)
             )
-        free = drawn.pop("free_path")
+        free, sweep = drawn.pop("free_path"), drawn.pop("free_sweep")
         jobs.append({"index": index, "file": str(file), "seed": index, "free_path": free,
+                     "free_sweep": sweep,
                      "robot": robot, "start_kind": drawn["start_kind"],
                      "motions": "+".join(o["motion"] for o in drawn["obstacles"])})  # fmt: skip
     return jobs
@@ -115,7 +116,7 @@ def job_row(job: dict, out: str) -> dict[str, Any]:
 
     name = Path(job["file"]).stem
     row = run_one(job["file"], job["seed"], str(Path(out) / "runs" / name), job["free_path"],
-                  GUARANTEED_SPEED, job.get("robot"))  # fmt: skip
+                  GUARANTEED_SPEED, job.get("robot"), job.get("free_sweep"))  # fmt: skip
     row.update(index=job["index"], start_kind=job["start_kind"], motions=job["motions"])
     return row
 

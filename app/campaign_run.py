@@ -3,13 +3,14 @@
 A row holds what the campaign judges (the outcome class, clearance, collisions, limit violations,
 fallbacks by kind, goal error, time to goal) and what it sorts runs by: the fastest obstacle
 speed near the arm (a sphere's speed while its surface is within the QP's influence distance of
-a link) and the liveness class, `parked` (some sphere comes to rest within its radius + the
-safety margin + 5 cm of the obstacle-free geodesic, the demonstrated way from this start to this
-goal, or is that near it for at least half of the run) or `transient` (every other run: each
-sphere near the path for less than half of it). A run that stopped short says why
-(`stop_reason`), and every run whether its goal was occupied at the end (`goal_occupied`: a
-sphere within the margin of the arm placed at the goal at its end), and which link, if any, a
-sphere held at the end (`held_at`).
+a link) and the liveness class, `parked` (some sphere comes to rest near the obstacle-free
+motion, the demonstrated way from this start to this goal, or is near it for at least half of
+the run; near: its centre within its radius + the safety margin + 5 cm of the TCP's path, or its
+surface within the margin + 5 cm of a link's as the arm moves along that path) or `transient`
+(every other run: each sphere near the motion for less than half of it). A run that stopped
+short says why (`stop_reason`), and every run whether its goal was occupied at the end
+(`goal_occupied`: a sphere within the margin of the arm placed at the goal at its end), and
+which link, if any, a sphere held at the end (`held_at`).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from controller.constraints import JointPositionLimit
 from controller.dynamics import RobotDynamics
 from controller.ik import IKError, solve_ik
 from controller.kernels import distance_rows
-from controller.link_distances import LinkDistances
+from controller.link_distances import LinkDistances, segment_point_distance
 from controller.quaternion import quat_angle, quat_to_matrix
 from controller.robot_config import RobotConfig, load_robot_config
 from controller.robot_model import build_robot_model
@@ -56,26 +57,62 @@ def rest_positions(sc: Scenario) -> list[tuple[int, np.ndarray]]:
     return out
 
 
-def liveness_class(sc: Scenario, free_path: np.ndarray,
-                   positions: np.ndarray | None = None) -> str:
-    """`parked` if a sphere comes to rest within radius + margin + PARKED_NEAR of the
-    obstacle-free path's positions (N, 3), or, given the spheres' `positions` (T, K, 3) logged
-    every control step, is that near the path for PARKED_SHARE of the run or more (a wander or an
-    oscillation about a point on the path, or a slow circle through it: the arm has less than
-    half the run's time, in pieces, to pass where the sphere keeps coming back, while its free
-    motion needs two thirds of it); else `transient`."""
-    def reach(k: int) -> float:
-        return sc.obstacles[k].radius + sc.safety_margin + PARKED_NEAR
+Swept = tuple[np.ndarray, np.ndarray, np.ndarray]  # capsule ends a, b (n, 3) and radii (n,)
+
+
+def swept_capsules(cfg: RobotConfig, configurations: np.ndarray) -> Swept:
+    """(a, b, radius) of every collision capsule at each of `configurations` (n, 7), stacked:
+    the volume the arm sweeps along a motion, in world coordinates."""
+    panda = build_robot_model(cfg)
+    dyn, ld = RobotDynamics(panda), LinkDistances(panda, cfg.capsules)
+    a, b = [], []
+    for q in np.asarray(configurations, dtype=float):
+        dyn.update(q, np.zeros_like(q))
+        ld.place(dyn)
+        a.append(ld.a_world.copy())
+        b.append(ld.b_world.copy())
+    n = len(a)
+    return np.concatenate(a), np.concatenate(b), np.tile(np.asarray(ld.radius, dtype=float), n)
+
+
+def swept_gap(swept: Swept, points: np.ndarray) -> np.ndarray:
+    """(M,) each of `points` (M, 3)'s smallest distance to the surface of the swept capsules
+    (negative inside one)."""
+    a, b, radius = swept
+    gap = np.full(len(points), np.inf)
+    for k in range(len(a)):
+        gap = np.minimum(gap, segment_point_distance(a[k], b[k], points) - radius[k])
+    return gap
+
+
+def liveness_class(sc: Scenario, free_path: np.ndarray, positions: np.ndarray | None = None,
+                   swept: Swept | None = None) -> str:  # fmt: skip
+    """`parked` if a sphere comes to rest near the obstacle-free motion, or, given the spheres'
+    `positions` (T, K, 3) logged every control step, is near it for PARKED_SHARE of the run or
+    more (a wander or an oscillation about a point on it, or a slow circle through it: the arm
+    has less than half the run's time, in pieces, to pass where the sphere keeps coming back,
+    while its free motion needs two thirds of it); else `transient`. Near the motion: the
+    centre within radius + margin + PARKED_NEAR of the free path's TCP positions (N, 3), or,
+    given the arm's `swept` capsules along it (swept_capsules), the sphere's surface within
+    margin + PARKED_NEAR of theirs: a sphere at rest by the forearm's way to the goal blocks the
+    motion as surely as one on the hand's."""
+    def near(k: int, points: np.ndarray) -> np.ndarray:
+        radius = sc.obstacles[k].radius
+        reach = radius + sc.safety_margin + PARKED_NEAR
+        gap = np.min(np.linalg.norm(points[:, None, :] - free_path[None], axis=2), axis=1)
+        close = gap <= reach
+        if swept is not None:
+            close |= swept_gap(swept, points) - radius <= sc.safety_margin + PARKED_NEAR
+        return close
 
     for k, c in rest_positions(sc):
-        if float(np.min(np.linalg.norm(free_path - c, axis=1))) <= reach(k):
+        if bool(near(k, c[None])[0]):
             return "parked"
     if positions is None or positions.shape[1] == 0:
         return "transient"
     sampled = positions[::SPEED_EVERY]
     for k in range(sampled.shape[1]):
-        gap = np.min(np.linalg.norm(sampled[:, k, None, :] - free_path[None], axis=2), axis=1)
-        if float(np.mean(gap <= reach(k))) >= PARKED_SHARE:
+        if float(np.mean(near(k, sampled[:, k]))) >= PARKED_SHARE:
             return "parked"
     return "transient"
 
@@ -301,11 +338,13 @@ def outcome(summary: dict[str, Any], margin: float) -> str:
 
 
 def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list | None,
-            guaranteed_speed: float, robot: dict | None = None) -> dict[str, Any]:  # fmt: skip
+            guaranteed_speed: float, robot: dict | None = None,
+            free_sweep: list | None = None) -> dict[str, Any]:  # fmt: skip
     """Run one scenario file in lock-step and return its table row (a run the controller
     refuses is a row with outcome `refused` and the reason). `run_dir`: where its summary.json
     goes (None: nowhere); `robot`: the robot configuration (RobotConfig's fields; None:
-    configs/robots/panda.yaml as it is now)."""
+    configs/robots/panda.yaml as it is now); `free_path`, `free_sweep`: the obstacle-free
+    motion's TCP positions and the arm's configurations along it, for the liveness class."""
     from app.run_scenario import run_scenario
 
     cfg = load_robot_config(None) if robot is None else RobotConfig.model_validate(robot)
@@ -320,7 +359,8 @@ def run_one(scenario_file: str, seed: int, run_dir: str | None, free_path: list 
         row.update(outcome="refused", reason=str(exc))
         return row
     s, log = result.summary, result.log
-    row["liveness"] = (liveness_class(sc, path, log["obstacle_position"])
+    swept = None if free_sweep is None else swept_capsules(cfg, np.asarray(free_sweep))
+    row["liveness"] = (liveness_class(sc, path, log["obstacle_position"], swept)
                        if len(path) else "transient")  # fmt: skip
     goal = np.asarray(s["goal_pose"], dtype=float)
     s["goal_reached"] = bool(

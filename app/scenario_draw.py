@@ -55,6 +55,7 @@ MIDDLE_LINKS = (3, 4, 5)  # capsule indices of panda_link3 .. panda_link5
 WORKSPACE = np.array([[0.1, -0.6, 0.05], [0.8, 0.6, 0.8]])  # m: "anywhere" (x, y, z lower; upper)
 DURATION_FACTOR, DURATION_SLACK = 1.5, 3.0  # a run lasts 1.5 x the free motion's time + 3 s
 REDRAWS = 50
+SWEEP_SAMPLES = 40  # configurations of the free motion that the liveness class measures against
 
 
 @dataclass
@@ -91,6 +92,21 @@ class SkillWorld:
             return solve_ik(self.panda, pose[:3], quat_to_matrix(pose[3:]), seed, lo, hi)
         except ValueError:
             return None
+
+    def sweep(self, q0: np.ndarray, position: np.ndarray, orientation: np.ndarray) -> np.ndarray:
+        """(n, 7) the arm's configurations along an obstacle-free motion's TCP poses (N, 3),
+        (N, 4): q0 (the start's), then SWEEP_SAMPLES - 1 poses evenly spaced along the rest,
+        each by IK from the configuration before, so that they stay in the branch of the arm's
+        redundancy it starts in. A pose IK does not reach within the joint limits is left out."""
+        lo, hi = np.array(self.cfg.position_min), np.array(self.cfg.position_max)
+        rows, q = [np.asarray(q0, dtype=float)], np.asarray(q0, dtype=float)
+        for i in np.linspace(0, len(position) - 1, SWEEP_SAMPLES).round().astype(int)[1:]:
+            try:
+                q = solve_ik(self.panda, position[i], quat_to_matrix(orientation[i]), q, lo, hi)
+            except ValueError:
+                continue
+            rows.append(q)
+        return np.array(rows)
 
     def link_points(self, q0: np.ndarray) -> np.ndarray:
         """(k, 3) the middle links' capsule midpoints at q0, world frame."""
@@ -250,8 +266,9 @@ def _place(where: str, rng: np.random.Generator, path: np.ndarray, links: np.nda
 
 def draw_scenario(world: SkillWorld, seed: int, index: int) -> tuple[dict, dict]:
     """(scenario dict, what was drawn) of scenario `index` of the campaign with `seed`; what
-    was drawn includes the obstacle-free geodesic's positions (`free_path`), which the
-    liveness class is measured against."""
+    was drawn includes the obstacle-free geodesic's positions (`free_path`) and the arm's
+    configurations along it (`free_sweep`: SkillWorld.sweep), which the liveness class is
+    measured against."""
     rng = np.random.default_rng([seed, index])
     if world.skill == "pour" or len(world.group_ids) > 1:
         pairs = [(i, j) for i in world.group_ids for j in world.group_ids]
@@ -295,8 +312,10 @@ def draw_scenario(world: SkillWorld, seed: int, index: int) -> tuple[dict, dict]
         "path": {"type": "geodesic", "start": start["ref"], "goal": goal_ref},
         "obstacles": obstacles,
     }
+    sweep = world.sweep(start["q0"], path, geo.orientation)
     return sc, {"start_kind": start["kind"], "obstacles": drawn,
-                "free_path": np.round(path, 4).tolist()}
+                "free_path": np.round(path, 4).tolist(),
+                "free_sweep": np.round(sweep, 5).tolist()}
 
 
 def _clear_at_start(world: SkillWorld, q0: np.ndarray, spec: dict) -> bool:

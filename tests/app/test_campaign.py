@@ -222,6 +222,74 @@ def test_a_sphere_near_the_path_for_half_the_run_parks_on_it():
     assert classed(here, np.full_like(times, 0.5)) == "parked"  # comes to rest on the path
 
 
+def test_a_sphere_at_rest_by_the_forearms_way_parks_on_the_motion(robot_cfg):
+    """A sphere that comes to rest beside the forearm, far from the hand's path, is parked
+    given the arm's sweep (its surface within margin + PARKED_NEAR of the link's), transient
+    without it, and transient with it a few centimetres farther out."""
+    import numpy as np
+
+    from app.campaign_run import PARKED_NEAR, liveness_class, swept_capsules, swept_gap
+    from controller.dynamics import RobotDynamics
+    from controller.link_distances import LinkDistances
+    from controller.robot_model import build_robot_model
+    from sim.scenario import Scenario
+
+    posture = np.array(robot_cfg.impedance.posture)
+    panda = build_robot_model(robot_cfg)
+    dyn, ld = RobotDynamics(panda), LinkDistances(panda, robot_cfg.capsules)
+    dyn.update(posture, np.zeros(7))
+    ld.place(dyn)
+    tcp = dyn.tcp_position.copy()
+    k = ld.labels.index("panda_link4")
+    mid = 0.5 * (ld.a_world[k] + ld.b_world[k])
+    margin, r = 0.03, 0.04
+    sweep = swept_capsules(robot_cfg, np.vstack([posture, posture]))
+    axis = (ld.b_world[k] - ld.a_world[k]) / np.linalg.norm(ld.b_world[k] - ld.a_world[k])
+    u = np.cross(axis, [0.0, 0.0, 1.0])
+    u /= np.linalg.norm(u)
+    ways = [np.cos(a) * u + np.sin(a) * np.cross(axis, u) for a in np.linspace(0, 2 * np.pi, 24)]
+    # square to the link, the way that leaves the other links (and the hand) farthest
+    out = max(ways, key=lambda w: float(swept_gap(sweep, (mid + 0.2 * w)[None])[0]))
+
+    def classed(gap: float, swept) -> str:
+        centre = mid + out * (ld.radius[k] + r + gap)
+        assert np.linalg.norm(centre - tcp) > r + margin + PARKED_NEAR  # far from the hand
+        sc = Scenario.model_validate({
+            "name": "t", "duration": 10.0, "safety_margin": margin, "skill": "grasp",
+            "path": {"type": "geodesic", "start": {"demo": 0, "at": "start"},
+                     "goal": {"demo": 0, "at": "end"}},
+            "obstacles": [{"radius": r, "motion": {"type": "static",
+                                                   "position": centre.tolist()}}]})  # fmt: skip
+        return liveness_class(sc, tcp[None], None, swept)
+
+    near, far = margin + 0.5 * PARKED_NEAR, margin + PARKED_NEAR + 0.02
+    assert classed(near, sweep) == "parked"
+    assert classed(near, None) == "transient"
+    assert classed(far, sweep) == "transient"
+
+
+def test_the_sweep_follows_the_free_motion_from_the_start_configuration():
+    """A draw's `free_sweep` starts at the start's configuration and puts the TCP on the free
+    path's poses, its last configuration at the path's end."""
+    import numpy as np
+
+    from app.scenario_draw import SWEEP_SAMPLES, draw_scenario
+    from controller.dynamics import RobotDynamics
+
+    world = campaign.skill_world("grasp")
+    _, drawn = draw_scenario(world, 5, 0)
+    sweep, path = np.array(drawn["free_sweep"]), np.array(drawn["free_path"])
+    assert sweep.shape == (SWEEP_SAMPLES, 7)
+    dyn = RobotDynamics(world.panda)
+    tcp = []
+    for q in sweep:
+        dyn.update(q, np.zeros(7))
+        tcp.append(dyn.tcp_position.copy())
+    gaps = np.min(np.linalg.norm(np.array(tcp)[:, None] - path[None], axis=2), axis=1)
+    assert gaps[1:].max() < 1e-3, gaps  # the start pose is the scenario's, a few mm off the path
+    assert np.linalg.norm(tcp[-1] - path[-1]) < 1e-3
+
+
 def test_a_run_that_stops_short_says_why(robot_cfg):
     """Touched first, then a goal a sphere occupied at the end, then a goal the arm had reached
     and was pushed off, then a joint locked at its limit, then held (walled off when most
