@@ -20,13 +20,9 @@ from sim.scenario import load_scenario
 
 pytestmark = pytest.mark.xdist_group("campaign")  # one worker: the campaign fills both cores
 
-RUNS = {"grasp": (16, 101), "pour": (4, 102)}  # skill: (runs, campaign seed)
-
-
-KNOWN_OPEN = pytest.mark.xfail(
-    reason="open: some transient runs still stop short of the goal (docs/benchmarks.md)",
-    strict=False,
-)
+# skill: (runs, campaign seed); the draws hold 7 + 1 transient runs (the floor of
+# test_transient_runs_reach_the_goal), counted from the draws alone, before any run
+RUNS = {"grasp": (24, 101), "pour": (8, 102)}
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +50,6 @@ def test_guaranteed_runs_keep_the_margin(small_campaign):
         assert summary["guaranteed_runs"] >= 1
 
 
-@KNOWN_OPEN
 def test_transient_runs_reach_the_goal(small_campaign):
     rows = [r for _, rs, _ in small_campaign.values() for r in rs if r["outcome"] != "refused"]
     transient = [r for r in rows if r["liveness"] == "transient"]
