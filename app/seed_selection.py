@@ -175,8 +175,8 @@ def summarise(results: list[dict[str, Any]], ds: DemoDataset, folds: list[list[i
 
 def format_selection(selection: dict[str, Any]) -> str:
     """The table printed after a selection: one line per seed, the chosen marked."""
-    lines = [f"held-out figures ({selection['folds']} folds; lengths relative to the spread "
-             f"{selection['spread']:.4g}):"]  # fmt: skip
+    lines = [f"held-out figures ({selection['folds']} folds; lengths in the data's units, "
+             f"the score divides them by the spread {selection['spread']:.4g}):"]  # fmt: skip
     for seed, t in selection["seeds"].items():
         mark = "  <- chosen" if int(seed) == selection["chosen_seed"] else ""
         lines.append(
